@@ -2,7 +2,7 @@
 // firmware's arm driver as processes, then checks the driver's report (docs/hil.md).
 //
 //   rapl-hil-scenario --arm <rapl-arm> --drives <rapl-hil-arm> --vbus <rapl-hil-vbus>
-//                     [--bus vbus|socketcan:vcan0] [--tags a,b] scenario.scn...
+//                     [--bus vbus|socketcan:vcan0] [--tags a,b] [--keep-logs] scenario.scn...
 // The bus is chosen by --bus, else by RAPL_HIL_BUS, else the userspace virtual bus.
 #include <CLI/CLI.hpp>
 #include <fcntl.h>
@@ -83,6 +83,8 @@ int main(int argc, char** argv) {
   app.add_option("--bus", bus, "vbus (default) or socketcan:<interface>");
   app.add_option("--tags", tags, "run only scenarios with one of these tags (comma separated)");
   app.add_option("--work-dir", work, "where sockets, logs and reports go");
+  bool keep_logs = false;
+  app.add_flag("--keep-logs", keep_logs, "keep logs, report and bus log of passing scenarios too (hil/qemu/run)");
   app.add_option("scenarios", files, "scenario files")->required();
   CLI11_PARSE(app, argc, argv);
   if (bus.empty() && std::getenv("RAPL_HIL_BUS")) bus = std::getenv("RAPL_HIL_BUS");
@@ -163,7 +165,7 @@ int main(int argc, char** argv) {
       std::printf("  logs: %s.{arm,drives,vbus}.log, report %s.report, bus log %s.candump\n", base.c_str(), base.c_str(),
                   base.c_str());
       std::printf("---- rapl-arm output ----\n%s", slurp(base + ".arm.log").c_str());
-    } else {
+    } else if (!keep_logs) {
       for (const char* ext : {".sock", ".vbus.log", ".drives.log", ".arm.log", ".report", ".candump"})
         std::remove((base + ext).c_str());
     }
