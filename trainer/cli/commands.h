@@ -11,5 +11,6 @@ void add_sim_commands(CLI::App& app, int* status);
 void add_data_commands(CLI::App& app, int* status);
 void add_prefs_commands(CLI::App& app, int* status);
 void add_learn_commands(CLI::App& app, int* status);
+void add_export_commands(CLI::App& app, int* status);
 
 }  // namespace rapl::cli

@@ -4,6 +4,7 @@
 #include <numeric>
 
 #include "trainer/cli/commands.h"
+#include "trainer/graph/graph_backbone.h"
 #include "trainer/learn/experiment.h"
 #include "trainer/learn/features.h"
 #include "trainer/learn/pretrain.h"
@@ -51,7 +52,7 @@ void add_learn_commands(CLI::App& app, int* /*status*/) {
   features->add_option("--data", *data, "dataset folders (repeat --data)")->required();
   features->add_option("--backbone", *backbone_file, "backbone file (rapl pretrain output)")->required();
   features->callback([data, backbone_file] {
-    auto backbone = learn::load_backbone(*backbone_file);
+    auto backbone = graph::load_backbone_any(*backbone_file);
     for (const auto& dir : *data) {
       const auto f = learn::dataset_features(dir, *backbone);
       std::printf("%s: %zu episodes, %d-d %s features (%zu frames computed, the rest cached)\n",
@@ -84,7 +85,7 @@ void add_learn_commands(CLI::App& app, int* /*status*/) {
   rapl_cmd->callback([t] {
     if (fs::exists(t->out)) throw std::runtime_error(t->out.string() + ": already exists; nothing was written");
     t->options.progress = !t->quiet;
-    auto backbone = learn::load_backbone(t->backbone);
+    auto backbone = graph::load_backbone_any(t->backbone);
     const auto features = learn::dataset_features(t->data, *backbone, !t->quiet);
     const auto triplets = prefs::read_preferences(t->prefs);
     prefs::check_against(triplets, features.manifest, t->prefs);
@@ -120,7 +121,7 @@ void add_learn_commands(CLI::App& app, int* /*status*/) {
   reward->add_flag("--json", r->json, "print JSON");
   reward->callback([r] {
     const learn::RaplModel model = learn::load_model(r->model);
-    auto backbone = learn::load_backbone(r->backbone.empty() ? fs::path(model.backbone_file) : r->backbone);
+    auto backbone = graph::load_backbone_any(r->backbone.empty() ? fs::path(model.backbone_file) : r->backbone);
     const auto demos = learn::dataset_features(r->demos, *backbone, false);
     learn::check_backbone(model, demos);
     std::vector<torch::Tensor> demo_features;
@@ -157,6 +158,8 @@ void add_learn_commands(CLI::App& app, int* /*status*/) {
   eval->add_option("--dim", e->rapl.embedding_dim, "RAPL embedding dimension")->capture_default_str();
   eval->add_option("--epochs", e->rapl.epochs, "RAPL epochs")->capture_default_str();
   eval->add_option("--rlhf-epochs", e->rlhf.epochs, "RLHF epochs")->capture_default_str();
+  eval->add_option("--lr", e->rapl.learning_rate, "RAPL Adam learning rate")->capture_default_str();
+  eval->add_option("--anchor", e->rapl.anchor_weight, "RAPL L2 pull of the head towards its PCA start")->capture_default_str();
   eval->add_option("--out", *report_dir, "report folder to write (must not exist)")->required();
   eval->add_flag("-q,--quiet", *equiet, "no progress lines");
   eval->callback([e, report_dir, equiet] {

@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   rapl::cli::add_data_commands(app, &status);
   rapl::cli::add_prefs_commands(app, &status);
   rapl::cli::add_learn_commands(app, &status);
+  rapl::cli::add_export_commands(app, &status);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,5 +1,6 @@
 #include "trainer/learn/experiment.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -35,7 +36,97 @@ ExperimentRow summarise(std::string method, int triplets, std::vector<MethodScor
   return row;
 }
 
+std::vector<std::vector<double>> to_matrix(const torch::Tensor& t) {
+  const torch::Tensor c = t.to(torch::kFloat64).contiguous();
+  std::vector<std::vector<double>> out(static_cast<std::size_t>(c.size(0)));
+  for (long i = 0; i < c.size(0); ++i) {
+    const double* row = c.data_ptr<double>() + i * c.size(1);
+    out[static_cast<std::size_t>(i)].assign(row, row + c.size(1));
+  }
+  return out;
+}
+
+
+// Adds to every report video its plan against the demo closest to the preferred video (the
+// first one) under one representation. `embed` maps a report video to its embedding.
+void add_couplings(std::vector<ReportVideo>& videos, const std::string& representation, int triplets,
+                   const std::function<torch::Tensor(const ReportVideo&)>& embed,
+                   const std::vector<torch::Tensor>& demos, const std::vector<std::string>& demo_ids,
+                   const TorchOtParams& ot) {
+  if (videos.empty()) return;
+  torch::NoGradGuard no_grad;
+  int k = 0;
+  ot_reward_embedded(embed(videos.front()), demos, ot, &k);
+  for (auto& v : videos) {
+    const TorchOtResult r = entropic_ot(embed(v).unsqueeze(0), demos[static_cast<std::size_t>(k)].unsqueeze(0), ot);
+    v.plans.push_back({representation, triplets, demo_ids[static_cast<std::size_t>(k)], r.total_cost.item<double>(),
+                       to_matrix(r.plan[0])});
+  }
+}
+
+// Min-max normalisation to [0, 1] (constant: 0.5), so curves of different units share an axis.
+std::vector<double> normalised(const std::vector<double>& r) {
+  if (r.empty()) return r;
+  const auto [lo, hi] = std::minmax_element(r.begin(), r.end());
+  std::vector<double> out(r.size(), 0.5);
+  if (*hi - *lo > 1e-12)
+    for (std::size_t t = 0; t < r.size(); ++t) out[t] = (r[t] - *lo) / (*hi - *lo);
+  return out;
+}
+
+std::string short_number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g", v);
+  return buf;
+}
+
+// One colour per method in every figure (Paul Tol's bright scheme; GT black, ceilings grey).
+std::string method_color(const std::string& method) {
+  if (method == "gt") return "black";
+  if (method == "pretrained-ot") return "#4477aa";
+  if (method == "tcc") return "#66ccee";
+  if (method == "rapl") return "#ee6677";
+  if (method == "rlhf") return "#228833";
+  if (method == "ceiling:oracle-embedding-ot") return "#999999";
+  if (method == "ceiling:linear-probe") return "#555555";
+  return "#aa3377";
+}
+
+std::string method_label(const std::string& method, int triplets) {
+  return triplets ? method + " (" + std::to_string(triplets) + ")" : method;
+}
+
 }  // namespace
+
+std::vector<ReportVideo> pick_report_videos(const data::Manifest& manifest, const std::vector<std::string>& heldout,
+                                            const std::map<std::string, std::vector<double>>& gt) {
+  if (heldout.empty()) throw std::invalid_argument("pick_report_videos: no held-out video");
+  std::vector<ReportVideo> out;
+  for (const char* role : {"preferred", "disliked"}) {
+    const bool high = std::string(role) == "preferred";
+    const std::string* best = nullptr;
+    double best_return = 0;
+    bool by_category = true;
+    for (int pass = 0; pass < 2 && !best; ++pass) {
+      by_category = pass == 0;
+      for (const auto& id : heldout) {
+        if (by_category && manifest.find(id)->category != role) continue;
+        double sum = 0;
+        for (double v : gt.at(id)) sum += v;
+        if (!best || (high ? sum > best_return : sum < best_return)) best = &id, best_return = sum;
+      }
+    }
+    ReportVideo v;
+    v.role = role;
+    v.id = *best;
+    v.category = manifest.find(*best)->category;
+    v.by_category = by_category;
+    v.gt_return = best_return;
+    v.curves.push_back({"gt", 0, gt.at(*best)});
+    out.push_back(std::move(v));
+  }
+  return out;
+}
 
 ExperimentResult run_experiment(const ExperimentOptions& o) {
   auto backbone = load_backbone(o.backbone);
@@ -78,13 +169,42 @@ ExperimentResult run_experiment(const ExperimentOptions& o) {
   result.eval_set = eval_dir.string();
   std::vector<torch::Tensor> demo_feats;
   for (const auto& e : demos.episodes) demo_feats.push_back(e.features);
+  result.videos = pick_report_videos(eval.manifest, heldout, gt);
+  const auto add_curves = [&](const std::string& method, int triplets, const RewardFn& fn) {
+    for (auto& v : result.videos) v.curves.push_back({method, triplets, fn(v.id, eval.at(v.id).features)});
+  };
+  // The representations' embeddings of demos, for the coupling figure.
+  const auto embedded = [](const RaplModel& m, const std::vector<torch::Tensor>& xs) {
+    torch::NoGradGuard no_grad;
+    std::vector<torch::Tensor> out;
+    for (const auto& x : xs) out.push_back(m.embed(x));
+    return out;
+  };
+  const auto add_model_couplings = [&](const std::string& representation, int triplets, const RaplModel& m) {
+    add_couplings(result.videos, representation, triplets, [&](const ReportVideo& v) {
+      torch::NoGradGuard no_grad;
+      return m.embed(eval.at(v.id).features); }, embedded(m, demo_feats), demo_ids, m.ot);
+  };
 
   // Methods that use no preferences.
   result.rows.push_back(summarise("gt", 0, {score_method("gt", [&](const std::string& id, const torch::Tensor&) {
     return gt.at(id); }, eval, heldout, gt, heldout_triplets)}));
   const RaplModel pre = pretrained_ot_model(train, o.rapl.epsilon > 0 ? TorchOtParams{o.rapl.epsilon, o.rapl.ot_iterations, 1e-6} : TorchOtParams{});
-  result.rows.push_back(summarise("pretrained-ot", 0, {score_method("pretrained-ot", [&](const std::string&, const torch::Tensor& x) {
-    return to_vector(ot_reward(pre, x, demo_feats, nullptr)); }, eval, heldout, gt, heldout_triplets)}));
+  const RewardFn pre_reward = [&](const std::string&, const torch::Tensor& x) {
+    return to_vector(ot_reward(pre, x, demo_feats, nullptr)); };
+  result.rows.push_back(summarise("pretrained-ot", 0, {score_method("pretrained-ot", pre_reward, eval, heldout, gt, heldout_triplets)}));
+  add_curves("pretrained-ot", 0, pre_reward);
+  add_model_couplings("pretrained-ot", 0, pre);
+  {
+    TccTrainOptions tcc = o.tcc;
+    tcc.seed = mix_seed(o.seed, 777);
+    tcc.progress = o.progress;
+    const TccModel model = train_tcc(demos, tcc);
+    const RewardFn tcc_reward = [&](const std::string&, const torch::Tensor& x) {
+      return to_vector(model.reward(x)); };
+    result.rows.push_back(summarise("tcc", 0, {score_method("tcc", tcc_reward, eval, heldout, gt, heldout_triplets)}));
+    add_curves("tcc", 0, tcc_reward);
+  }
   double lo = 1e300, hi = -1e300;
   for (const auto& [id, r] : gt_train)
     for (double v : r) lo = std::min(lo, v), hi = std::max(hi, v);
@@ -92,10 +212,14 @@ ExperimentResult run_experiment(const ExperimentOptions& o) {
   for (const auto& id : demo_ids) demo_oracle.push_back(oracle_embedding(gt_demos.at(id), lo, hi));
   result.rows.push_back(summarise("ceiling:oracle-embedding-ot", 0, {score_method("ceiling:oracle-embedding-ot", [&](const std::string& id, const torch::Tensor&) {
     return to_vector(ot_reward_embedded(oracle_embedding(gt.at(id), lo, hi), demo_oracle, pre.ot)); }, eval, heldout, gt, heldout_triplets)}));
+  add_couplings(result.videos, "ceiling:oracle-embedding-ot", 0, [&](const ReportVideo& v) {
+    return oracle_embedding(gt.at(v.id), lo, hi); }, demo_oracle, demo_ids, pre.ot);
   const RewardFn probe = fit_linear_probe(train, train_ids, gt_train);
   result.rows.push_back(summarise("ceiling:linear-probe", 0, {score_method("ceiling:linear-probe", probe, eval, heldout, gt, heldout_triplets)}));
 
-  // RAPL and RLHF over the sweep.
+  // RAPL and RLHF over the sweep; the figures show the largest count, first seed.
+  const int largest = o.triplet_counts.empty() ? 0 : *std::max_element(o.triplet_counts.begin(), o.triplet_counts.end());
+  bool figures_done = false;
   for (int n : o.triplet_counts) {
     if (n > static_cast<int>(all_triplets.size()))
       throw std::runtime_error(o.prefs.string() + " has " + std::to_string(all_triplets.size()) +
@@ -111,15 +235,24 @@ ExperimentResult run_experiment(const ExperimentOptions& o) {
       ro.seed = seed;
       ro.progress = false;
       const RaplModel m = train_rapl(train, subset, ro, nullptr);
-      rapl_scores.push_back(score_method("rapl", [&](const std::string&, const torch::Tensor& x) {
-        return to_vector(ot_reward(m, x, demo_feats, nullptr)); }, eval, heldout, gt, heldout_triplets));
+      const RewardFn rapl_reward = [&](const std::string&, const torch::Tensor& x) {
+        return to_vector(ot_reward(m, x, demo_feats, nullptr)); };
+      rapl_scores.push_back(score_method("rapl", rapl_reward, eval, heldout, gt, heldout_triplets));
+      const bool figures = n == largest && !figures_done;
+      figures_done = figures_done || figures;
+      if (figures) {
+        add_curves("rapl", n, rapl_reward);
+        add_model_couplings("rapl", n, m);
+      }
       RlhfTrainOptions lo_opts = o.rlhf;
       lo_opts.seed = seed;
       lo_opts.progress = false;
       const RlhfModel r = train_rlhf(train, subset, lo_opts);
-      rlhf_scores.push_back(score_method("rlhf", [&](const std::string&, const torch::Tensor& x) {
+      const RewardFn rlhf_reward = [&](const std::string&, const torch::Tensor& x) {
         torch::NoGradGuard no_grad;
-        return to_vector(r.reward(x)); }, eval, heldout, gt, heldout_triplets));
+        return to_vector(r.reward(x)); };
+      rlhf_scores.push_back(score_method("rlhf", rlhf_reward, eval, heldout, gt, heldout_triplets));
+      if (figures) add_curves("rlhf", n, rlhf_reward);
       if (o.progress)
         std::fprintf(stderr, "eval  %d triplets, seed %d/%d: rapl rho %.3f, rlhf rho %.3f\n", n, s + 1, o.seeds,
                      rapl_scores.back().rho_mean, rlhf_scores.back().rho_mean);
@@ -127,6 +260,9 @@ ExperimentResult run_experiment(const ExperimentOptions& o) {
     result.rows.push_back(summarise("rapl", n, rapl_scores));
     result.rows.push_back(summarise("rlhf", n, rlhf_scores));
   }
+  for (auto& v : result.videos)  // the ceiling last, after the methods
+    std::stable_partition(v.plans.begin(), v.plans.end(), [](const CouplingPlan& p) {
+      return p.representation.rfind("ceiling:", 0) != 0; });
   return result;
 }
 
@@ -142,6 +278,7 @@ void write_experiment_report(const ExperimentResult& r, const ExperimentOptions&
   j["seeds"] = o.seeds;
   j["epsilon"] = o.rapl.epsilon;
   j["embedding_dim"] = o.rapl.embedding_dim;
+  j["rows"] = nlohmann::ordered_json::array();
   for (const auto& row : r.rows) {
     nlohmann::ordered_json x;
     x["method"] = row.method;
@@ -150,11 +287,121 @@ void write_experiment_report(const ExperimentResult& r, const ExperimentOptions&
     x["rho_std"] = row.rho_std;
     x["kendall_tau"] = row.tau_mean;
     x["triplet_accuracy"] = row.accuracy_mean;
-    x["videos"] = row.per_seed.front().videos;
-    x["skipped_constant_gt"] = row.per_seed.front().skipped;
+    x["videos"] = row.per_seed.empty() ? 0 : row.per_seed.front().videos;
+    x["skipped_constant_gt"] = row.per_seed.empty() ? 0 : row.per_seed.front().skipped;
     j["rows"].push_back(x);
   }
+  j["figure_videos"] = nlohmann::ordered_json::array();
+  for (const auto& v : r.videos) {
+    nlohmann::ordered_json x;
+    x["role"] = v.role;
+    x["id"] = v.id;
+    x["category"] = v.category;
+    x["chosen_by"] = v.by_category ? "category" : "gt-return";
+    x["gt_return"] = v.gt_return;
+    for (const auto& c : v.curves)
+      x["reward_curves"].push_back({{"method", c.method}, {"triplets", c.triplets}, {"reward", c.reward}});
+    for (const auto& p : v.plans)
+      x["coupling_plans"].push_back({{"representation", p.representation}, {"triplets", p.triplets},
+                                     {"demo", p.demo}, {"total_cost", p.total_cost}, {"plan", p.plan}});
+    j["figure_videos"].push_back(x);
+  }
   std::ofstream(tmp / "report.json") << j.dump(2) << "\n";
+
+  // Figures first, so report.md links only what exists.
+  struct Figure { std::string file, alt, caption; };
+  std::vector<Figure> figures;
+  {
+    std::vector<report::Series> series;
+    for (const char* method : {"rapl", "rlhf"}) {
+      report::Series s{method, {}, {}, {}, method_color(method)};
+      for (const auto& row : r.rows)
+        if (row.method == method) {
+          s.x.push_back(row.triplets);
+          s.y.push_back(row.rho_mean);
+          s.err.push_back(row.rho_std);
+        }
+      if (!s.x.empty()) series.push_back(s);
+    }
+    if (!series.empty()) {
+      std::vector<double> counts = series.front().x;
+      for (const auto& row : r.rows) {
+        if (row.triplets != 0) continue;
+        report::Series s{row.method, counts, std::vector<double>(counts.size(), row.rho_mean), {}, method_color(row.method)};
+        s.line_width = 1.5;
+        s.dashed = row.method.rfind("ceiling:", 0) == 0;
+        series.push_back(s);
+      }
+      report::line_plot(tmp / "data-efficiency.png", {"Spearman rho vs number of triplets", "triplets", "mean per-video Spearman rho", 900, 500}, series);
+      figures.push_back({"data-efficiency.png", "data efficiency",
+                         "Mean per-video Spearman rho of RAPL and RLHF against the number of training triplets "
+                         "(error bars: std over seeds); methods without preferences and the ceilings (dashed) are flat lines."});
+    }
+  }
+  std::vector<report::Bar> bars;
+  for (const auto& row : r.rows) {
+    if (row.triplets != 0) {  // methods trained on triplets: their largest count only
+      int largest = 0;
+      for (const auto& other : r.rows)
+        if (other.method == row.method) largest = std::max(largest, other.triplets);
+      if (row.triplets != largest) continue;
+    }
+    bars.push_back({method_label(row.method, row.triplets), row.rho_mean, row.rho_std, method_color(row.method)});
+  }
+  if (!bars.empty()) {
+    report::bar_plot(tmp / "rho-bars.png", {"Spearman rho per method (held-out videos)", "", "mean per-video Spearman rho", 900, 520}, bars);
+    figures.push_back({"rho-bars.png", "rho per method",
+                       "Mean per-video Spearman rho per method, RAPL and RLHF at their largest triplet count "
+                       "(error bars: std over seeds, none for methods without seeds; grey: the ceilings, which use GT)."});
+  }
+  for (const auto& v : r.videos) {
+    std::vector<report::Series> series;
+    for (const auto& c : v.curves) {
+      report::Series s{method_label(c.method, c.triplets), {}, normalised(c.reward), {}, method_color(c.method)};
+      for (std::size_t t = 0; t < s.y.size(); ++t) s.x.push_back(static_cast<double>(t));
+      if (c.method == "gt") s.line_width = 3.5;
+      s.dashed = c.method.rfind("ceiling:", 0) == 0;
+      series.push_back(s);
+    }
+    char title[256];
+    std::snprintf(title, sizeof title, "%s held-out video %s (%s, GT return %.3g): per-frame reward", v.role.c_str(),
+                  v.id.c_str(), v.category.c_str(), v.gt_return);
+    const std::string file = "reward-" + v.role + ".png";
+    report::line_plot(tmp / file, {title, "frame", "reward, min-max normalised per method", 900, 500, false, -0.04, 1.04}, series);
+    figures.push_back({file, "reward of the " + v.role + " video",
+                       "Per-frame reward of the " + v.role + " held-out video `" + v.id + "` (" +
+                       (v.by_category ? "category " + v.category : "no held-out video has category " + v.role +
+                                                                       "; chosen by GT return") +
+                       ", GT return " + short_number(v.gt_return) + ") under GT (black) and each method, "
+                       "each min-max normalised to [0, 1]; trained methods at the largest triplet count, first seed."});
+  }
+  if (!r.videos.empty() && !r.videos.front().plans.empty()) {
+    std::vector<report::HeatmapPanel> panels;
+    const std::size_t columns = r.videos.front().plans.size();
+    for (const auto& v : r.videos) {
+      if (v.plans.size() != columns)
+        throw std::invalid_argument("report: videos " + r.videos.front().id + " and " + v.id +
+                                    " have plans for different representations");
+      for (const auto& p : v.plans) {
+        report::HeatmapPanel h{method_label(p.representation, p.triplets) + ": " + v.role + " " + v.id +
+                                   " vs demo " + p.demo, p.plan};
+        const double uniform = p.plan.empty() ? 1.0 : static_cast<double>(p.plan.size() * p.plan.front().size());
+        for (auto& row : h.z)
+          for (double& x : row) x *= uniform;
+        panels.push_back(std::move(h));
+      }
+    }
+    report::heatmap(tmp / "coupling.png", {"Entropic OT plans, relative to the uniform plan (1 = uniform)", "demo frame", "video frame",
+                                           static_cast<int>(420 * columns + 80), static_cast<int>(400 * r.videos.size() + 60)},
+                    panels, static_cast<int>(columns));
+    std::string reps;
+    for (const auto& p : r.videos.front().plans) reps += (reps.empty() ? "" : ", ") + method_label(p.representation, p.triplets);
+    figures.push_back({"coupling.png", "OT couplings",
+                       "One grid: the entropic OT plan (n m P, 1 = uniform; rows: video frames, columns: demo frames) "
+                       "between each figure video (grid rows: preferred, disliked) and the expert demo closest to the "
+                       "preferred video, per representation (grid columns: " + reps + "); each panel has its own colour scale."});
+  }
+
   std::ofstream md(tmp / "report.md");
   md << "# RAPL evaluation\n\nTrained on `" << r.train_set << "`, scored on " << r.heldout_videos
      << " held-out videos of `" << r.eval_set << "`; " << o.seeds << " seeds; eps = " << o.rapl.epsilon
@@ -169,30 +416,11 @@ void write_experiment_report(const ExperimentResult& r, const ExperimentOptions&
     md << line;
   }
   md << "\nRows `ceiling:*` use ground truth and are not methods: they show what an OT reward with a "
-        "perfect embedding, and a linear head on this backbone trained with per-frame labels, can reach.\n\n"
-        "![data efficiency](data-efficiency.png)\n";
+        "perfect embedding, and a linear head on this backbone trained with per-frame labels, can reach.\n";
+  if (!figures.empty()) md << "\n## Figures\n";
+  for (const auto& f : figures) md << "\n![" << f.alt << "](" << f.file << ")\n\n" << f.caption << "\n";
   md.close();
-  std::vector<report::Series> series;
-  for (const char* method : {"rapl", "rlhf"}) {
-    report::Series s{method, {}, {}, {}};
-    for (const auto& row : r.rows)
-      if (row.method == method) {
-        s.x.push_back(row.triplets);
-        s.y.push_back(row.rho_mean);
-        s.err.push_back(row.rho_std);
-      }
-    series.push_back(s);
-  }
-  for (const auto& row : r.rows) {
-    if (row.triplets != 0) continue;
-    report::Series s{row.method, {}, {}, {}};
-    for (int n : o.triplet_counts) {
-      s.x.push_back(n);
-      s.y.push_back(row.rho_mean);
-    }
-    series.push_back(s);
-  }
-  report::line_plot(tmp / "data-efficiency.png", {"Spearman rho vs number of triplets", "triplets", "mean per-video Spearman rho"}, series);
+  if (!md) throw std::runtime_error(out.string() + ": cannot write report.md");
   std::error_code ec;
   fs::rename(tmp, out, ec);
   if (ec) throw std::runtime_error(out.string() + ": cannot rename into place: " + ec.message());

@@ -2,17 +2,19 @@
 /// @file
 /// `rapl eval`: trains RAPL and RLHF on subsets of the user's triplets (a data-efficiency sweep
 /// over triplet counts and seeds), and scores them on held-out videos beside the baselines that
-/// need no preferences (pretrained-OT, GT) and the two ceilings (OT with an oracle embedding, a
+/// need no preferences (pretrained-OT, TCC on the unlabeled demos, GT) and the two ceilings (OT with an oracle embedding, a
 /// labelled linear probe). Training uses only the training split of the training dataset; the
 /// scores use only held-out episodes of the evaluation dataset (by default the same dataset;
 /// another embodiment's dataset and demos for the cross-embodiment run).
 #include <filesystem>
+#include <map>
 #include <string>
 #include <vector>
 
 #include "trainer/learn/evaluate.h"
 #include "trainer/learn/rapl_model.h"
 #include "trainer/learn/rlhf.h"
+#include "trainer/learn/tcc.h"
 
 namespace rapl::learn {
 
@@ -25,6 +27,7 @@ struct ExperimentOptions {
   int heldout_triplets = 300;
   RaplTrainOptions rapl;
   RlhfTrainOptions rlhf;
+  TccTrainOptions tcc;
   bool progress = true;
 };
 
@@ -36,15 +39,60 @@ struct ExperimentRow {
   double tau_mean = 0, accuracy_mean = 0;
 };
 
+/// A method's per-frame reward of one report video, in the method's own units (the figure
+/// min-max normalises it).
+struct RewardCurve {
+  std::string method;
+  int triplets = 0;            ///< 0 for methods that use no preferences
+  std::vector<double> reward;  ///< per frame
+};
+
+/// The entropic OT plan between a report video and an expert demo under one representation
+/// (the paper's coupling figure).
+struct CouplingPlan {
+  std::string representation;  ///< pretrained-ot | rapl | ceiling:oracle-embedding-ot
+  int triplets = 0;            ///< 0 for representations that use no preferences
+  std::string demo;            ///< id of the expert demo (eval demos)
+  double total_cost = 0;       ///< <C, P>, the OT distance
+  std::vector<std::vector<double>> plan;  ///< [video frame][demo frame]; sums to 1
+};
+
+/// One held-out video shown in the figures.
+struct ReportVideo {
+  std::string role;            ///< "preferred" | "disliked"
+  std::string id, category;    ///< category from the manifest
+  bool by_category = true;     ///< false: no held-out video has that category; chosen by GT return
+  double gt_return = 0;        ///< sum of the GT per-frame rewards
+  std::vector<RewardCurve> curves;  ///< "gt" first
+  std::vector<CouplingPlan> plans;  ///< one per representation
+};
+
 struct ExperimentResult {
   std::vector<ExperimentRow> rows;
   int heldout_videos = 0;
   std::string train_set, eval_set;
+  /// The figures' videos: the held-out preferred video with the highest GT return, then the
+  /// disliked one with the lowest (by GT return alone when the category is missing). Methods
+  /// trained on triplets enter with the largest triplet count, first seed. Each plan is taken
+  /// against the demo closest to the *preferred* video under that representation (smallest
+  /// total OT cost), so both videos of a representation face the same demo. Empty: no figures.
+  std::vector<ReportVideo> videos;
 };
 
 ExperimentResult run_experiment(const ExperimentOptions& options);
 
-/// Writes report.json, report.md and plots (data-efficiency.png) into a folder (atomically).
+/// The figures' videos among `heldout` (ids of `manifest`, GT rewards in `gt`): the "preferred"
+/// one with the highest GT return, then the "disliked" one with the lowest; when no held-out
+/// video has the category, the highest (lowest) GT return of all. Ties: the first in `heldout`.
+/// Each comes with its "gt" curve. @pre every id is in both. @throws std::invalid_argument when
+/// heldout is empty.
+std::vector<ReportVideo> pick_report_videos(const data::Manifest& manifest, const std::vector<std::string>& heldout,
+                                            const std::map<std::string, std::vector<double>>& gt);
+
+/// Writes report.json, report.md and plots into a new folder (atomically): data-efficiency.png,
+/// rho-bars.png and, when result.videos is set, reward-preferred.png, reward-disliked.png and
+/// coupling.png (rows: the videos, columns: the representations).
+/// @throws std::runtime_error when the folder exists (nothing is written) or gnuplot fails.
 void write_experiment_report(const ExperimentResult& result, const ExperimentOptions& options,
                              const std::filesystem::path& out_dir);
 

@@ -41,7 +41,9 @@ void check_backbone(const RaplModel& model, const DatasetFeatures& features);
 
 struct RaplTrainOptions {
   int embedding_dim = 32;
-  double epsilon = 0.1;
+  /// 1.0, the research code's gamma = 1/eps = 1: validation triplets cannot tell 0.1 to 3 apart
+  /// (docs/reward-learning.md), while per-frame rewards need a plan that is not sharp.
+  double epsilon = 1.0;
   int ot_iterations = 100;
   double learning_rate = 1e-3;
   int batch = 10;              ///< triplets per step

@@ -1,0 +1,60 @@
+#!/usr/bin/env bash
+# End to end on a small dataset: record -> prefs -> train -> export -> inspect -> the runtime's
+# reward on a held-out video and its cross-check against the trainer's float rewards; and the
+# bad-input cases of export (each fails with a message, exits non-zero, leaves files as they were).
+#   export_cli_test.sh <rapl> <rapl-runtime> <backbone.pt>
+set -uo pipefail
+RAPL=$1 RUNTIME=$2 BACKBONE=$3
+WORK=$(mktemp -d)
+trap 'rm -rf "$WORK"' EXIT
+export RAPL_QUIET=1
+failures=0
+pass() { echo "ok: $1"; }
+fail() { echo "FAIL: $1"; failures=$((failures + 1)); }
+expect_ok() {
+  local name=$1; shift
+  local out
+  if out=$("$@" 2>&1); then pass "$name"; else fail "$name: $out"; fi
+}
+expect_fail() {
+  local name=$1 regex=$2; shift 2
+  local err
+  if err=$("$@" 2>&1 >/dev/null); then fail "$name (exited 0)"; return; fi
+  if [[ "$err" =~ $regex ]]; then pass "$name"; else fail "$name: stderr was: $err"; fi
+}
+
+D=$WORK/avoid E=$WORK/experts M=$WORK/model.pt A=$WORK/robot.rapl
+expect_ok "record" "$RAPL" sim record -q --task avoid --episodes 24 --heldout 4 --length 20 --seed 5 --out "$D"
+expect_ok "record experts" "$RAPL" sim record -q --task avoid --episodes 3 --expert --length 20 --seed 6 --out "$E"
+expect_ok "prefs" "$RAPL" prefs simulate --data "$D" --triplets 20 --seed 1 --out "$WORK/p.jsonl"
+expect_ok "train" "$RAPL" train rapl -q --data "$D" --prefs "$WORK/p.jsonl" --backbone "$BACKBONE" --epochs 3 --out "$M"
+expect_ok "export" "$RAPL" export -q --model "$M" --demos "$E" --calib-data "$D" --calib-frames 64 --out "$A"
+out=$("$RAPL" inspect "$A")
+[[ "$out" == *"3 demos, dim 32, 60 frames"* ]] && pass "inspect shows the reference set" || fail "inspect: $out"
+[[ "$out" == *"fully_connected"* && "$out" == *"112x112x3 RGB"* ]] && pass "inspect shows graph and input" || fail "inspect: $out"
+
+# A failing export leaves an existing artifact as it was.
+cp "$A" "$WORK/before.rapl"
+expect_fail "bad calibration method" "unknown calibration method 'entropy' \(valid: minmax, percentile\)" \
+  "$RAPL" export -q --model "$M" --demos "$E" --calib-data "$D" --calibration entropy --out "$A"
+expect_fail "missing model" "nope.pt: no such file" \
+  "$RAPL" export -q --model "$WORK/nope.pt" --demos "$E" --calib-data "$D" --out "$A"
+expect_fail "not a dataset" "not a dataset folder" \
+  "$RAPL" export -q --model "$M" --demos "$WORK/none" --calib-data "$D" --out "$A"
+expect_ok "another backbone" "$RAPL" pretrain -q --data "$D" --steps 1 --batch 4 --out "$WORK/other.pt"
+expect_fail "model from another backbone" "was trained on backbone small-resnet .*other.pt is small-resnet" \
+  "$RAPL" export -q --model "$M" --backbone "$WORK/other.pt" --demos "$E" --calib-data "$D" --out "$A"
+head -c 1000 "$A" > "$WORK/truncated.rapl"
+expect_fail "inspect a truncated artifact" "truncated.rapl: truncated" "$RAPL" inspect "$WORK/truncated.rapl"
+cmp -s "$A" "$WORK/before.rapl" && pass "artifact untouched by failed exports" || fail "artifact changed"
+
+# The runtime reads what the trainer wrote, and agrees with the trainer's float rewards.
+V=$(ls "$D"/episodes/*.avi | tail -n 1)
+out=$("$RUNTIME" reward --artifact "$A" --video "$V" --json 2>&1) && pass "runtime reward" || fail "runtime reward: $out"
+[ "$(grep -c '"reward"' <<<"$out")" -ge 20 ] && pass "a reward per frame" || fail "runtime output: $out"
+expect_ok "expected" "$RAPL" expected --model "$M" --demos "$E" --data "$D" --episodes 4 --out "$WORK/expected.json"
+out=$("$RUNTIME" check --artifact "$A" --expected "$WORK/expected.json" 2>&1) && pass "runtime check" || fail "runtime check: $out"
+echo "$out"
+
+if [ "$failures" -ne 0 ]; then echo "$failures check(s) failed"; exit 1; fi
+echo "all export checks passed"

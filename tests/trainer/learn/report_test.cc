@@ -1,0 +1,266 @@
+// The report's figures: gnuplot line plots, heat maps and bar charts (real PNGs of the asked
+// size, structure where the data puts it, clear errors for bad input), the choice of the
+// figures' videos, and a report folder whose report.md links only files that exist.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <regex>
+#include <set>
+
+#include "tests/support/temp_dir.h"
+#include "trainer/learn/experiment.h"
+#include "trainer/report/plot.h"
+
+namespace rapl {
+namespace {
+namespace fs = std::filesystem;
+using testing_support::TempDir;
+
+// The PNG signature, and the decoded image (which must have the given size).
+void expect_png(const fs::path& file, int width, int height) {
+  ASSERT_TRUE(fs::exists(file)) << file;
+  std::ifstream in(file, std::ios::binary);
+  char magic[8] = {};
+  in.read(magic, 8);
+  EXPECT_EQ(std::string(magic, 8), std::string("\x89PNG\r\n\x1a\n", 8)) << file;
+  const cv::Mat img = cv::imread(file.string(), cv::IMREAD_COLOR);
+  ASSERT_FALSE(img.empty()) << file;
+  EXPECT_EQ(img.cols, width) << file;
+  EXPECT_EQ(img.rows, height) << file;
+}
+
+// No leftover temporary files or folders beside the target.
+void expect_no_temporaries(const fs::path& dir) {
+  for (const auto& e : fs::directory_iterator(dir))
+    EXPECT_EQ(e.path().filename().string().find(".tmp-"), std::string::npos) << e.path();
+}
+
+TEST(Plot, LinePlotWritesPngOfTheAskedSize) {
+  TempDir dir;
+  report::Series a{"gt", {0, 1, 2, 3}, {0, 1, 0.5, 1}, {}, "black", 3};
+  report::Series b{"with_err", {0, 1, 2, 3}, {1, 0, 0.5, 0}, {0.1, 0.1, 0.2, 0.1}};
+  b.dashed = true;
+  report::line_plot(dir / "l.png", {"a title\nwith a newline", "frame", "reward", 640, 400}, {a, b});
+  expect_png(dir / "l.png", 640, 400);
+  expect_no_temporaries(dir.path());
+}
+
+TEST(Plot, HeatmapDrawsRowZeroAtTheTop) {
+  TempDir dir;
+  // Rows 0-9 are 0 (dark), rows 10-19 are 1 (light): the top of the plot area must be dark.
+  std::vector<std::vector<double>> z(20, std::vector<double>(30, 0.0));
+  for (int r = 10; r < 20; ++r) z[r].assign(30, 1.0);
+  report::heatmap(dir / "h.png", {"", "demo frame", "video frame", 600, 600}, {{"", z}});
+  expect_png(dir / "h.png", 600, 600);
+  const cv::Mat img = cv::imread((dir / "h.png").string(), cv::IMREAD_COLOR);
+  const auto brightness = [&](double fx, double fy) {
+    const cv::Vec3b p = img.at<cv::Vec3b>(static_cast<int>(fy * img.rows), static_cast<int>(fx * img.cols));
+    return p[0] + p[1] + p[2];
+  };
+  EXPECT_LT(brightness(0.4, 0.3), 100);
+  EXPECT_GT(brightness(0.4, 0.7), 600);
+}
+
+TEST(Plot, HeatmapGridOfPanels) {
+  TempDir dir;
+  std::vector<report::HeatmapPanel> panels;
+  for (int k = 0; k < 6; ++k) {
+    std::vector<std::vector<double>> z(12, std::vector<double>(15));
+    for (int r = 0; r < 12; ++r)
+      for (int c = 0; c < 15; ++c) z[r][c] = std::exp(-std::pow(r * 15.0 / 12 - c, 2) / (k + 1));
+    panels.push_back({"panel " + std::to_string(k), z});
+  }
+  report::heatmap(dir / "grid.png", {"grid", "demo frame", "video frame", 1200, 800}, panels, 3);
+  expect_png(dir / "grid.png", 1200, 800);
+}
+
+TEST(Plot, BarPlotWithErrorsNegativeAndMissingValues) {
+  TempDir dir;
+  report::bar_plot(dir / "b.png", {"rho", "", "Spearman rho", 700, 450},
+                   {{"gt", 1, 0, "black"}, {"rapl (150)", 0.4, 0.05, "#ee6677"}, {"rlhf (150)", -0.2, 0.1},
+                    {"nan", std::nan(""), 0, "red"}, {"ceiling:\"quoted\"", 0.9, 0, "grey"}});
+  expect_png(dir / "b.png", 700, 450);
+}
+
+TEST(Plot, BadInputIsAnErrorAndWritesNothing) {
+  TempDir dir;
+  const fs::path png = dir / "bad.png";
+  EXPECT_THROW(report::heatmap(png, {}, {{"ragged", {{1, 2, 3}, {4, 5}}}}), std::invalid_argument);
+  EXPECT_THROW(report::heatmap(png, {}, {{"empty", {}}}), std::invalid_argument);
+  EXPECT_THROW(report::heatmap(png, {}, {{"empty row", {{}}}}), std::invalid_argument);
+  EXPECT_THROW(report::heatmap(png, {}, {{"nan", {{1, std::nan("")}}}}), std::invalid_argument);
+  EXPECT_THROW(report::heatmap(png, {}, {}), std::invalid_argument);
+  EXPECT_THROW(report::heatmap(png, {}, {{"ok", {{1}}}}, 0), std::invalid_argument);
+  EXPECT_THROW(report::line_plot(png, {}, {}), std::invalid_argument);
+  EXPECT_THROW(report::line_plot(png, {}, {report::Series{"empty", {}, {}, {}}}), std::invalid_argument);
+  EXPECT_THROW(report::line_plot(png, {}, {report::Series{"short", {1, 2}, {1}, {}}}), std::invalid_argument);
+  EXPECT_THROW(report::bar_plot(png, {}, {}), std::invalid_argument);
+  EXPECT_THROW(report::bar_plot(png, {}, {{"negative error", 1, -1}}), std::invalid_argument);
+  EXPECT_THROW(report::line_plot(png, {"t", "x", "y", 0, 0}, {report::Series{"a", {1}, {1}, {}}}), std::invalid_argument);
+  EXPECT_FALSE(fs::exists(png));
+  expect_no_temporaries(dir.path());
+}
+
+TEST(Plot, MissingGnuplotNamesTheFile) {
+  TempDir dir;
+  const char* old = std::getenv("PATH");
+  const std::string saved = old ? old : "";
+  ::setenv("PATH", (dir.path() / "nowhere").c_str(), 1);
+  const fs::path png = dir / "no-gnuplot.png";
+  try {
+    report::bar_plot(png, {}, {{"a", 1}});
+    ADD_FAILURE() << "expected an error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(png.string()), std::string::npos) << e.what();
+  }
+  ::setenv("PATH", saved.c_str(), 1);
+  EXPECT_FALSE(fs::exists(png));
+  expect_no_temporaries(dir.path());
+}
+
+data::EpisodeEntry entry(const std::string& id, const std::string& category) {
+  data::EpisodeEntry e;
+  e.id = id;
+  e.category = category;
+  e.split = "heldout";
+  return e;
+}
+
+TEST(ReportVideos, PreferredHighestAndDislikedLowestReturn) {
+  data::Manifest m;
+  m.episodes = {entry("a", "preferred"), entry("b", "preferred"), entry("c", "disliked"),
+                entry("d", "disliked"), entry("e", "partial"), entry("f", "failure")};
+  const std::map<std::string, std::vector<double>> gt = {
+      {"a", {1, 1}}, {"b", {2, 2}}, {"c", {-1, 0}}, {"d", {0, 0}}, {"e", {9, 9}}, {"f", {-9, -9}}};
+  const auto v = learn::pick_report_videos(m, {"a", "b", "c", "d", "e", "f"}, gt);
+  ASSERT_EQ(v.size(), 2u);
+  EXPECT_EQ(v[0].role, "preferred");
+  EXPECT_EQ(v[0].id, "b");
+  EXPECT_TRUE(v[0].by_category);
+  EXPECT_DOUBLE_EQ(v[0].gt_return, 4);
+  EXPECT_EQ(v[1].role, "disliked");
+  EXPECT_EQ(v[1].id, "c");
+  ASSERT_EQ(v[1].curves.size(), 1u);
+  EXPECT_EQ(v[1].curves[0].method, "gt");
+  EXPECT_EQ(v[1].curves[0].reward, (std::vector<double>{-1, 0}));
+}
+
+TEST(ReportVideos, FallsBackToGtReturnWithoutCategories) {
+  data::Manifest m;
+  m.episodes = {entry("a", "unknown"), entry("b", "unknown"), entry("c", "unknown")};
+  const std::map<std::string, std::vector<double>> gt = {{"a", {1}}, {"b", {3}}, {"c", {-2}}};
+  const auto v = learn::pick_report_videos(m, {"a", "b", "c"}, gt);
+  EXPECT_EQ(v[0].id, "b");
+  EXPECT_FALSE(v[0].by_category);
+  EXPECT_EQ(v[1].id, "c");
+  EXPECT_FALSE(v[1].by_category);
+  EXPECT_THROW(learn::pick_report_videos(m, {}, gt), std::invalid_argument);
+}
+
+learn::ExperimentResult synthetic_result() {
+  learn::ExperimentResult r;
+  r.heldout_videos = 2;
+  r.train_set = "train-set";
+  r.eval_set = "eval-set";
+  const auto row = [](std::string method, int triplets, double rho, double sd) {
+    learn::ExperimentRow x;
+    x.method = std::move(method);
+    x.triplets = triplets;
+    x.per_seed.resize(1);
+    x.per_seed[0].videos = 2;
+    x.rho_mean = rho;
+    x.rho_std = sd;
+    return x;
+  };
+  r.rows = {row("gt", 0, 1, 0), row("pretrained-ot", 0, 0.5, 0), row("tcc", 0, 0.2, 0),
+            row("ceiling:oracle-embedding-ot", 0, 0.95, 0), row("ceiling:linear-probe", 0, 0.6, 0),
+            row("rapl", 25, 0.45, 0.05), row("rlhf", 25, 0.2, 0.1), row("rapl", 50, 0.5, 0.04),
+            row("rlhf", 50, 0.4, 0.08)};
+  for (const char* role : {"preferred", "disliked"}) {
+    learn::ReportVideo v;
+    v.role = role;
+    v.id = std::string("ep-") + role;
+    v.category = role;
+    const int n = 10, m = 12;
+    std::vector<double> gt;
+    for (int t = 0; t < n; ++t) gt.push_back(v.role == "preferred" ? t : -t);
+    v.gt_return = v.role == "preferred" ? 45 : -45;
+    v.curves = {{"gt", 0, gt}, {"pretrained-ot", 0, std::vector<double>(n, 0.3)}, {"rapl", 50, gt}};
+    for (const char* rep : {"pretrained-ot", "rapl", "ceiling:oracle-embedding-ot"}) {
+      learn::CouplingPlan p;
+      p.representation = rep;
+      p.triplets = std::string(rep) == "rapl" ? 50 : 0;
+      p.demo = "demo-0";
+      p.plan.assign(n, std::vector<double>(m, 1.0 / (n * m)));
+      for (int i = 0; i < n; ++i) p.plan[i][i * m / n] += 0.01;
+      v.plans.push_back(p);
+    }
+    r.videos.push_back(v);
+  }
+  return r;
+}
+
+TEST(ExperimentReport, WritesEveryFileReportMdLinks) {
+  TempDir dir;
+  const learn::ExperimentResult r = synthetic_result();
+  learn::ExperimentOptions o;
+  o.triplet_counts = {25, 50};
+  o.seeds = 1;
+  const fs::path out = dir / "report";
+  learn::write_experiment_report(r, o, out);
+
+  std::ifstream md_in(out / "report.md");
+  const std::string md((std::istreambuf_iterator<char>(md_in)), {});
+  const std::regex link(R"(!\[[^\]]*\]\(([^)]+)\))");
+  std::set<std::string> linked;
+  for (auto it = std::sregex_iterator(md.begin(), md.end(), link); it != std::sregex_iterator(); ++it)
+    linked.insert((*it)[1].str());
+  const std::set<std::string> expected = {"data-efficiency.png", "rho-bars.png", "reward-preferred.png",
+                                          "reward-disliked.png", "coupling.png"};
+  EXPECT_EQ(linked, expected);
+  for (const auto& f : linked) {
+    ASSERT_TRUE(fs::exists(out / f)) << f;
+    const cv::Mat img = cv::imread((out / f).string(), cv::IMREAD_COLOR);
+    EXPECT_FALSE(img.empty()) << f;
+    EXPECT_GE(img.cols, 400) << f;
+    EXPECT_GE(img.rows, 300) << f;
+  }
+  const cv::Mat grid = cv::imread((out / "coupling.png").string(), cv::IMREAD_COLOR);
+  EXPECT_GT(grid.cols, grid.rows) << "3 representations side by side, 2 videos stacked";
+
+  std::ifstream js(out / "report.json");
+  const auto j = nlohmann::json::parse(js);
+  ASSERT_EQ(j["figure_videos"].size(), 2u);
+  EXPECT_EQ(j["figure_videos"][0]["id"], "ep-preferred");
+  EXPECT_EQ(j["figure_videos"][1]["role"], "disliked");
+  EXPECT_EQ(j["figure_videos"][0]["coupling_plans"].size(), 3u);
+  EXPECT_EQ(j["figure_videos"][0]["coupling_plans"][1]["demo"], "demo-0");
+  EXPECT_EQ(j["figure_videos"][0]["coupling_plans"][0]["plan"].size(), 10u);
+  EXPECT_EQ(j["figure_videos"][0]["reward_curves"][2]["reward"].size(), 10u);
+  EXPECT_EQ(j["rows"].size(), r.rows.size());
+
+  // An existing folder is never overwritten.
+  EXPECT_THROW(learn::write_experiment_report(r, o, out), std::runtime_error);
+  expect_no_temporaries(dir.path());
+}
+
+TEST(ExperimentReport, WithoutFigureVideosLinksOnlyTheSummaryPlots) {
+  TempDir dir;
+  learn::ExperimentResult r = synthetic_result();
+  r.videos.clear();
+  learn::ExperimentOptions o;
+  const fs::path out = dir / "report";
+  learn::write_experiment_report(r, o, out);
+  std::ifstream md_in(out / "report.md");
+  const std::string md((std::istreambuf_iterator<char>(md_in)), {});
+  EXPECT_NE(md.find("(rho-bars.png)"), std::string::npos);
+  EXPECT_EQ(md.find("coupling.png"), std::string::npos);
+  EXPECT_FALSE(fs::exists(out / "coupling.png"));
+}
+
+}  // namespace
+}  // namespace rapl

@@ -1,0 +1,167 @@
+#include "trainer/export/export.h"
+
+#include <torch/torch.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <numeric>
+#include <stdexcept>
+
+#include "shared/random/rng.h"
+#include "trainer/data/dataset.h"
+#include "trainer/export/quantize_graph.h"
+#include "trainer/graph/float_executor.h"
+#include "trainer/graph/from_backbone.h"
+#include "trainer/graph/graph_backbone.h"
+#include "trainer/learn/backbone.h"
+#include "trainer/learn/features.h"
+#include "trainer/learn/rapl_model.h"
+
+namespace rapl::exporting {
+namespace fs = std::filesystem;
+
+namespace {
+
+double cosine(std::span<const float> a, std::span<const float> b) {
+  double ab = 0, aa = 0, bb = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    ab += static_cast<double>(a[i]) * b[i];
+    aa += static_cast<double>(a[i]) * a[i];
+    bb += static_cast<double>(b[i]) * b[i];
+  }
+  return aa > 0 && bb > 0 ? ab / std::sqrt(aa * bb) : (aa == bb ? 1.0 : 0.0);
+}
+
+// Frames for calibration: a seeded choice of episodes, evenly spaced frames in each.
+std::vector<cv::Mat> calibration_frames(const fs::path& dir, int count, std::uint64_t seed) {
+  const data::Manifest m = data::read_manifest(dir);
+  if (m.episodes.empty()) throw std::runtime_error(dir.string() + ": no episodes to calibrate on");
+  std::vector<std::size_t> order(m.episodes.size());
+  std::iota(order.begin(), order.end(), 0);
+  Rng rng(seed);
+  for (std::size_t i = order.size(); i > 1; --i) std::swap(order[i - 1], order[rng.below(i)]);
+  const std::size_t episodes = std::min<std::size_t>(order.size(), std::max(8, count / 8));
+  const int per_episode = (count + static_cast<int>(episodes) - 1) / static_cast<int>(episodes);
+  std::vector<cv::Mat> frames;
+  for (std::size_t e = 0; e < episodes && static_cast<int>(frames.size()) < count; ++e) {
+    const data::EpisodeEntry& ep = m.episodes[order[e]];
+    const std::vector<cv::Mat> video = data::read_video(dir / ep.video, m.width, m.height);
+    const int n = std::min<int>(per_episode, static_cast<int>(video.size()));
+    for (int k = 0; k < n && static_cast<int>(frames.size()) < count; ++k) {
+      frames.push_back(video[static_cast<std::size_t>(k) * video.size() / n]);
+    }
+  }
+  return frames;
+}
+
+std::vector<float> to_floats(const torch::Tensor& t) {
+  const torch::Tensor c = t.contiguous().to(torch::kFloat32);
+  return std::vector<float>(c.data_ptr<float>(), c.data_ptr<float>() + c.numel());
+}
+
+}  // namespace
+
+ExportReport export_artifact(const ExportOptions& o) {
+  if (o.calib_frames < 1) throw std::invalid_argument("--calib-frames must be at least 1");
+  const learn::RaplModel model = learn::load_model(o.model);
+  const fs::path backbone_file = o.backbone.empty() ? fs::path(model.backbone_file) : o.backbone;
+  if (backbone_file.empty()) throw std::runtime_error(o.model.string() + " names no backbone file; pass --backbone");
+  std::shared_ptr<learn::Backbone> backbone = graph::load_backbone_any(backbone_file);
+  backbone->eval();
+  if (backbone->topology() != model.backbone_topology || learn::weights_digest(*backbone) != model.backbone_digest) {
+    throw std::runtime_error(o.model.string() + " was trained on backbone " + model.backbone_topology + " (digest " +
+                             std::to_string(model.backbone_digest) + "), but " + backbone_file.string() + " is " +
+                             backbone->topology() + " (digest " + std::to_string(learn::weights_digest(*backbone)) + ")");
+  }
+
+  // Backbone + standardisation + head as one float graph.
+  const graph::FloatGraph* imported = graph::graph_of(*backbone);  // an ONNX backbone is a graph already
+  const data::Manifest calib_manifest = data::read_manifest(o.calib_data);
+  graph::FloatGraph g = imported ? *imported
+                                 : graph::to_float_graph(*backbone, static_cast<std::uint32_t>(calib_manifest.height),
+                                                         static_cast<std::uint32_t>(calib_manifest.width));
+  {
+    const torch::Tensor w = (model.weight * model.inv_std.unsqueeze(0)).to(torch::kFloat32);
+    const torch::Tensor b = (model.bias - torch::mv(w, model.mean)).to(torch::kFloat32);
+    graph::append_fully_connected(&g, "rapl-head", static_cast<std::uint32_t>(model.embedding_dim()), to_floats(w),
+                                  to_floats(b));
+  }
+
+  // Calibration, and the check that the graph is the trainer's embedding.
+  const std::vector<cv::Mat> frames = calibration_frames(o.calib_data, o.calib_frames, o.seed);
+  const torch::Tensor torch_emb = model.embed(learn::extract_features(*backbone, frames));
+  graph::FloatExecutor ex(g);
+  RangeObserver observer(ex.graph(), o.seed ^ 0x9e3779b97f4a7c15ull);
+  double graph_min_cos = 1.0;
+  for (std::size_t f = 0; f < frames.size(); ++f) {
+    ex.run(graph::preprocess_frame(ex.graph(), frames[f]));
+    for (std::uint32_t id = 0; id < ex.graph().tensors.size(); ++id) {
+      if (id != ex.graph().input) observer.observe(id, ex.tensor(id));
+    }
+    observer.next_frame();
+    const std::vector<float> want = to_floats(torch_emb[static_cast<long>(f)]);
+    graph_min_cos = std::min(graph_min_cos, cosine(ex.output(), want));
+    if (o.progress && (f + 1) % 32 == 0) {
+      std::fprintf(stderr, "\rcalibrating: %zu/%zu frames", f + 1, frames.size());
+    }
+  }
+  if (o.progress) std::fprintf(stderr, "\rcalibrating: %zu/%zu frames\n", frames.size(), frames.size());
+  if (graph_min_cos < 0.999) {
+    throw std::runtime_error("export: the folded float graph disagrees with the trainer's embedding (min cosine " +
+                             std::to_string(graph_min_cos) + " on calibration frames)");
+  }
+  const std::vector<Range> ranges = observer.ranges(o.method, o.percentile);
+
+  ExportReport report;
+  artifact::Artifact& a = report.artifact;
+  a.producer = {"rapl export", {0, 5, 0}};
+  a.input = input_spec(ex.graph());
+  a.graph = quantize_graph(ex.graph(), ranges);
+
+  // Reference set: the trainer's float embedding of every demo.
+  const learn::DatasetFeatures demo_features = learn::dataset_features(o.demos, *backbone, o.progress);
+  learn::check_backbone(model, demo_features);
+  std::vector<std::vector<float>> demos;
+  int longest = 0;
+  for (const learn::EpisodeFeatures& e : demo_features.episodes) {
+    demos.push_back(to_floats(model.embed(e.features)));
+    longest = std::max(longest, static_cast<int>(e.features.size(0)));
+  }
+  a.references = quantize_references(demos, static_cast<std::uint32_t>(model.embedding_dim()));
+  double ref_min_cos = 1.0;
+  {
+    std::size_t row = 0;
+    const std::uint32_t dim = a.references.dim;
+    std::vector<float> deq(dim);
+    for (const std::vector<float>& d : demos) {
+      for (std::size_t t = 0; t < d.size() / dim; ++t, ++row) {
+        for (std::uint32_t i = 0; i < dim; ++i) deq[i] = a.references.scales[row] * a.references.values[row * dim + i];
+        ref_min_cos = std::min(ref_min_cos, cosine(deq, std::span<const float>(d.data() + t * dim, dim)));
+      }
+    }
+  }
+
+  a.ot.epsilon = model.ot.epsilon;
+  a.ot.tolerance = model.ot.tolerance;
+  a.ot.max_iterations = static_cast<std::uint32_t>(model.ot.max_iterations);
+  a.ot.cost = static_cast<std::uint32_t>(artifact::OtCost::kCosine);
+  a.ot.max_frames = static_cast<std::uint32_t>(o.max_frames > 0 ? o.max_frames : 2 * longest);
+  a.reward = {1.0, 0.0};
+
+  std::string error;
+  if (!artifact::write_artifact_file(a, o.out.string(), &error)) {
+    throw std::runtime_error(o.out.string() + ": " + error);
+  }
+  report.artifact_bytes = static_cast<std::size_t>(fs::file_size(o.out));
+  report.calib_frames = static_cast<int>(frames.size());
+  report.graph_min_cosine = graph_min_cos;
+  report.reference_quantization_min_cosine = ref_min_cos;
+  for (std::size_t id = 0; id < ex.graph().tensors.size(); ++id) {
+    report.tensors.push_back({ex.graph().tensors[id].name, ranges[id], a.graph.tensors[id].scale,
+                              a.graph.tensors[id].zero_point});
+  }
+  return report;
+}
+
+}  // namespace rapl::exporting
