@@ -55,6 +55,12 @@ out=$("$RUNTIME" reward --artifact "$A" --video "$V" --json 2>&1) && pass "runti
 expect_ok "expected" "$RAPL" expected --model "$M" --demos "$E" --data "$D" --episodes 4 --out "$WORK/expected.json"
 out=$("$RUNTIME" check --artifact "$A" --expected "$WORK/expected.json" 2>&1) && pass "runtime check" || fail "runtime check: $out"
 echo "$out"
+# Loose, stable bounds (the measured figures are in docs/export.md): int8 follows float.
+cos=$(grep -o 'int8 vs float mean [0-9.]*' <<<"$out" | awk '{print $5}')
+rho=$(grep -o 'trainer reward mean [0-9.]*' <<<"$out" | awk '{print $4}')
+awk -v c="${cos:-0}" 'BEGIN { exit !(c > 0.95) }' && pass "embedding cosine $cos > 0.95" || fail "embedding cosine '$cos'"
+awk -v r="${rho:-0}" 'BEGIN { exit !(r > 0.9) }' && pass "reward Spearman $rho > 0.9" || fail "reward Spearman '$rho'"
+expect_fail "check with a truncated artifact" "truncated" "$RUNTIME" check --artifact "$WORK/truncated.rapl" --expected "$WORK/expected.json"
 
 if [ "$failures" -ne 0 ]; then echo "$failures check(s) failed"; exit 1; fi
 echo "all export checks passed"
