@@ -46,7 +46,6 @@ std::vector<std::vector<double>> to_matrix(const torch::Tensor& t) {
   return out;
 }
 
-
 // Adds to every report video its plan against the demo closest to the preferred video (the
 // first one) under one representation. `embed` maps a report video to its embedding.
 void add_couplings(std::vector<ReportVideo>& videos, const std::string& representation, int triplets,
@@ -64,13 +63,12 @@ void add_couplings(std::vector<ReportVideo>& videos, const std::string& represen
   }
 }
 
-// Min-max normalisation to [0, 1] (constant: 0.5), so curves of different units share an axis.
-std::vector<double> normalised(const std::vector<double>& r) {
-  if (r.empty()) return r;
-  const auto [lo, hi] = std::minmax_element(r.begin(), r.end());
+// Min-max normalisation to [0, 1] with a method's range over all figure videos (constant:
+// 0.5), so curves of different units share an axis and a video's level stays comparable.
+std::vector<double> normalised(const std::vector<double>& r, double lo, double hi) {
   std::vector<double> out(r.size(), 0.5);
-  if (*hi - *lo > 1e-12)
-    for (std::size_t t = 0; t < r.size(); ++t) out[t] = (r[t] - *lo) / (*hi - *lo);
+  if (hi - lo > 1e-12)
+    for (std::size_t t = 0; t < r.size(); ++t) out[t] = (r[t] - lo) / (hi - lo);
   return out;
 }
 
@@ -354,10 +352,17 @@ void write_experiment_report(const ExperimentResult& r, const ExperimentOptions&
                        "Mean per-video Spearman rho per method, RAPL and RLHF at their largest triplet count "
                        "(error bars: std over seeds, none for methods without seeds; grey: the ceilings, which use GT)."});
   }
+  std::map<std::string, std::pair<double, double>> range;  // per method, over the figure videos
+  for (const auto& v : r.videos)
+    for (const auto& c : v.curves) {
+      const auto it = range.try_emplace(method_label(c.method, c.triplets), 1e300, -1e300).first;
+      for (double x : c.reward) it->second = {std::min(it->second.first, x), std::max(it->second.second, x)};
+    }
   for (const auto& v : r.videos) {
     std::vector<report::Series> series;
     for (const auto& c : v.curves) {
-      report::Series s{method_label(c.method, c.triplets), {}, normalised(c.reward), {}, method_color(c.method)};
+      const auto [lo, hi] = range.at(method_label(c.method, c.triplets));
+      report::Series s{method_label(c.method, c.triplets), {}, normalised(c.reward, lo, hi), {}, method_color(c.method)};
       for (std::size_t t = 0; t < s.y.size(); ++t) s.x.push_back(static_cast<double>(t));
       if (c.method == "gt") s.line_width = 3.5;
       s.dashed = c.method.rfind("ceiling:", 0) == 0;
@@ -367,13 +372,13 @@ void write_experiment_report(const ExperimentResult& r, const ExperimentOptions&
     std::snprintf(title, sizeof title, "%s held-out video %s (%s, GT return %.3g): per-frame reward", v.role.c_str(),
                   v.id.c_str(), v.category.c_str(), v.gt_return);
     const std::string file = "reward-" + v.role + ".png";
-    report::line_plot(tmp / file, {title, "frame", "reward, min-max normalised per method", 900, 500, false, -0.04, 1.04}, series);
+    report::line_plot(tmp / file, {title, "frame", "reward, min-max normalised per method over both videos", 900, 500, false, -0.04, 1.04}, series);
     figures.push_back({file, "reward of the " + v.role + " video",
                        "Per-frame reward of the " + v.role + " held-out video `" + v.id + "` (" +
                        (v.by_category ? "category " + v.category : "no held-out video has category " + v.role +
                                                                        "; chosen by GT return") +
                        ", GT return " + short_number(v.gt_return) + ") under GT (black) and each method, "
-                       "each min-max normalised to [0, 1]; trained methods at the largest triplet count, first seed."});
+                       "each min-max normalised to [0, 1] over both figure videos; trained methods at the largest triplet count, first seed."});
   }
   if (!r.videos.empty() && !r.videos.front().plans.empty()) {
     std::vector<report::HeatmapPanel> panels;
