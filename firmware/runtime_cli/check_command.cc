@@ -55,7 +55,18 @@ int run_check(const CheckArgs& args) {
     return kExitLoadError;
   }
   reward::RewardPipeline& p = *pipeline;
-  if (!expected.contains("episodes") || expected.value("embedding_dim", -1) != p.embedding_dim()) {
+  if (!expected.is_object()) {
+    std::fprintf(stderr, "rapl-runtime: %s: not a `rapl expected` file (no JSON object)\n", args.expected.c_str());
+    return kExitLoadError;
+  }
+  if (expected.contains("epsilon") && expected["epsilon"].is_number() &&
+      std::fabs(expected["epsilon"].get<double>() - a.ot.epsilon) > 1e-12) {
+    std::fprintf(stderr, "rapl-runtime: %s: epsilon %g differs from the artifact's %g (another model?)\n",
+                 args.expected.c_str(), expected["epsilon"].get<double>(), a.ot.epsilon);
+    return kExitLoadError;
+  }
+  if (!expected.contains("episodes") || !expected["episodes"].is_array() ||
+      expected.value("embedding_dim", -1) != p.embedding_dim()) {
     std::fprintf(stderr, "rapl-runtime: %s: no episodes, or embedding_dim %d differs from the artifact's %d\n",
                  args.expected.c_str(), expected.value("embedding_dim", -1), p.embedding_dim());
     return kExitLoadError;
@@ -83,8 +94,32 @@ int run_check(const CheckArgs& args) {
       if (p.push_frame(f.view()).status == reward::FrameStatus::kOk) accepted.push_back(static_cast<int>(index));
       ++index;
     }
+    if (!ep.contains("embedding") || !ep["embedding"].is_array() || !ep.contains("reward") || !ep["reward"].is_array()) {
+      std::fprintf(stderr, "rapl-runtime: %s: episode %s: no 'embedding' or 'reward' array\n", args.expected.c_str(), id.c_str());
+      return kExitLoadError;
+    }
     const auto& emb = ep["embedding"];
-    const std::vector<double> float_reward = ep["reward"].get<std::vector<double>>();
+    std::vector<double> float_reward;
+    std::vector<std::vector<double>> want;
+    try {
+      float_reward = ep["reward"].get<std::vector<double>>();
+      want = emb.get<std::vector<std::vector<double>>>();
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "rapl-runtime: %s: episode %s: %s\n", args.expected.c_str(), id.c_str(), e.what());
+      return kExitLoadError;
+    }
+    for (std::size_t t = 0; t < want.size(); ++t) {
+      if (want[t].size() != static_cast<std::size_t>(p.embedding_dim())) {
+        std::fprintf(stderr, "rapl-runtime: %s: episode %s: embedding of frame %zu has %zu values, the artifact %d\n",
+                     args.expected.c_str(), id.c_str(), t, want[t].size(), p.embedding_dim());
+        return kExitLoadError;
+      }
+    }
+    if (want.empty() || float_reward.size() != want.size()) {
+      std::fprintf(stderr, "rapl-runtime: %s: episode %s: %zu embeddings and %zu rewards\n", args.expected.c_str(),
+                   id.c_str(), want.size(), float_reward.size());
+      return kExitLoadError;
+    }
     if (static_cast<std::size_t>(index) != emb.size() || accepted.size() != emb.size()) {
       std::fprintf(stderr, "rapl-runtime: %s: episode %s: %ld frames decoded, %zu accepted, %zu expected\n",
                    args.expected.c_str(), id.c_str(), index, accepted.size(), emb.size());
@@ -93,11 +128,14 @@ int run_check(const CheckArgs& args) {
     const int n = p.frame_count();
     std::vector<double> cos(n), final_rewards(n);
     for (int t = 0; t < n; ++t) {
-      cos[t] = cosine(p.embedding(t), emb[t].get<std::vector<double>>());
+      cos[t] = cosine(p.embedding(t), want[static_cast<std::size_t>(t)]);
       min_cos = std::min(min_cos, cos[t]);
       all_cos.push_back(cos[t]);
     }
-    p.episode_rewards(final_rewards);
+    if (p.episode_rewards(final_rewards) != reward::FrameStatus::kOk) {
+      std::fprintf(stderr, "rapl-runtime: episode %s: no end-of-episode rewards\n", id.c_str());
+      return kExitSourceError;
+    }
     const stats::Correlation rf = stats::spearman_rho(final_rewards, float_reward);
     if (rf.status == stats::StatsStatus::kOk) rho_vs_float.push_back(rf.value);
     double gi = NAN, gf = NAN;
@@ -125,6 +163,10 @@ int run_check(const CheckArgs& args) {
       std::printf("%-10s %6d %10.5f %10.5f %10.4f %9d %9d %6.3f/%.3f\n", id.c_str(), n, cm, cmin, rf.value,
                   p.closest_demo(), demo_fp, gi, gf);
     }
+  }
+  if (episodes == 0) {
+    std::fprintf(stderr, "rapl-runtime: %s: no episodes\n", args.expected.c_str());
+    return kExitLoadError;
   }
   const double rho_min = rho_vs_float.empty() ? NAN : *std::min_element(rho_vs_float.begin(), rho_vs_float.end());
   if (args.json) {

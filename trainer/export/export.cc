@@ -52,6 +52,7 @@ std::vector<cv::Mat> calibration_frames(const fs::path& dir, int count, std::uin
       frames.push_back(video[static_cast<std::size_t>(k) * video.size() / n]);
     }
   }
+  if (frames.empty()) throw std::runtime_error(dir.string() + ": no frames to calibrate on");
   return frames;
 }
 
@@ -64,6 +65,17 @@ std::vector<float> to_floats(const torch::Tensor& t) {
 
 ExportReport export_artifact(const ExportOptions& o) {
   if (o.calib_frames < 1) throw std::invalid_argument("--calib-frames must be at least 1");
+  if (o.max_frames < 0) throw std::invalid_argument("--max-frames must be 0 (automatic) or positive");
+  if (o.method == CalibrationMethod::kPercentile && !(o.percentile > 50.0 && o.percentile <= 100.0))
+    throw std::invalid_argument("--percentile must be in (50, 100], got " + std::to_string(o.percentile));
+  // The references must be embedded at the size the robot's frames are encoded at.
+  const data::Manifest demo_manifest = data::read_manifest(o.demos);
+  const data::Manifest calib_manifest = data::read_manifest(o.calib_data);
+  if (demo_manifest.width != calib_manifest.width || demo_manifest.height != calib_manifest.height) {
+    throw std::runtime_error(o.demos.string() + " has " + std::to_string(demo_manifest.width) + "x" +
+                             std::to_string(demo_manifest.height) + " frames but " + o.calib_data.string() + " has " +
+                             std::to_string(calib_manifest.width) + "x" + std::to_string(calib_manifest.height));
+  }
   const learn::RaplModel model = learn::load_model(o.model);
   const fs::path backbone_file = o.backbone.empty() ? fs::path(model.backbone_file) : o.backbone;
   if (backbone_file.empty()) throw std::runtime_error(o.model.string() + " names no backbone file; pass --backbone");
@@ -77,7 +89,6 @@ ExportReport export_artifact(const ExportOptions& o) {
 
   // Backbone + standardisation + head as one float graph.
   const graph::FloatGraph* imported = graph::graph_of(*backbone);  // an ONNX backbone is a graph already
-  const data::Manifest calib_manifest = data::read_manifest(o.calib_data);
   graph::FloatGraph g = imported ? *imported
                                  : graph::to_float_graph(*backbone, static_cast<std::uint32_t>(calib_manifest.height),
                                                          static_cast<std::uint32_t>(calib_manifest.width));

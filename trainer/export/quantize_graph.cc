@@ -31,7 +31,7 @@ QuantizedLayer quantize_layer(const graph::Op& op, float input_scale) {
   quant::quantize_weights_per_channel_ref(op.weights, q.weights, q.scales);
   quant::quantize_bias_ref(op.bias, input_scale, q.scales, q.bias);
   for (std::size_t c = 0; c < cout; ++c) {
-    if (q.bias[c] > artifact::kMaxAbsBias || q.bias[c] < -artifact::kMaxAbsBias) {
+    if (q.bias[c] >= artifact::kMaxAbsBias || q.bias[c] <= -artifact::kMaxAbsBias) {
       throw std::runtime_error("export: op " + op.name + " channel " + std::to_string(c) + ": bias " +
                                std::to_string(op.bias[c]) + " is beyond the int32 range the format allows at input scale " +
                                std::to_string(input_scale) + " (activation range too narrow?)");

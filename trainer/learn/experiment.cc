@@ -198,8 +198,16 @@ ExperimentResult run_experiment(const ExperimentOptions& o) {
     tcc.seed = mix_seed(o.seed, 777);
     tcc.progress = o.progress;
     const TccModel model = train_tcc(demos, tcc);
-    const RewardFn tcc_reward = [&](const std::string&, const torch::Tensor& x) {
-      return to_vector(model.reward(x)); };
+    // As the paper: distance to the mean goal embedding in the 2D world (X-Magical), the OT
+    // reward over TCC embeddings against the demos in the arm world.
+    const bool arm = eval.manifest.world == "arm";
+    std::vector<torch::Tensor> tcc_demos;
+    if (arm)
+      for (const auto& d : demo_feats) tcc_demos.push_back(model.embed(d).detach());
+    const RewardFn tcc_reward = [&, arm](const std::string&, const torch::Tensor& x) {
+      if (!arm) return to_vector(model.reward(x));
+      torch::NoGradGuard no_grad;
+      return to_vector(ot_reward_embedded(model.embed(x), tcc_demos, pre.ot)); };
     result.rows.push_back(summarise("tcc", 0, {score_method("tcc", tcc_reward, eval, heldout, gt, heldout_triplets)}));
     add_curves("tcc", 0, tcc_reward);
   }

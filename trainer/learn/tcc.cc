@@ -35,7 +35,8 @@ TccModel train_tcc(const DatasetFeatures& demos, const TccTrainOptions& o) {
   if (demos.episodes.size() < 2) throw std::runtime_error("TCC needs at least two demonstrations");
   if (o.embedding_dim < 1 || o.embedding_dim > demos.dim)
     throw std::invalid_argument("TCC embedding dim must be in [1, feature dim " + std::to_string(demos.dim) + "]");
-  torch::manual_seed(static_cast<std::int64_t>(o.seed & 0x7FFFFFFFFFFFFFFFULL));
+  for (const auto& e : demos.episodes)
+    if (e.features.size(0) < 2) throw std::runtime_error("TCC: demo " + e.id + " has fewer than two frames");
   Rng rng(o.seed);
   TccModel m;
   std::vector<torch::Tensor> rows;

@@ -5,7 +5,9 @@
 /// only (no preferences, no rewards) so that every frame of one demo, mapped to its soft nearest
 /// neighbour in another demo and back, lands near where it started (cycle-back regression with
 /// the variance-aware loss of the TCC paper). The reward of a frame is the negative Euclidean
-/// distance of its embedding to the goal embedding: the mean embedding of the demos' last frames.
+/// distance of its embedding to the goal embedding: the mean embedding of the demos' last frames
+/// (`rapl eval` uses that in the 2D world and, as the paper, the OT reward over TCC embeddings
+/// against the demos in the arm world).
 #include <cstdint>
 #include <vector>
 

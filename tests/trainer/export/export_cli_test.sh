@@ -49,7 +49,7 @@ expect_fail "inspect a truncated artifact" "truncated.rapl: truncated" "$RAPL" i
 cmp -s "$A" "$WORK/before.rapl" && pass "artifact untouched by failed exports" || fail "artifact changed"
 
 # The runtime reads what the trainer wrote, and agrees with the trainer's float rewards.
-V=$(ls "$D"/episodes/*.avi | tail -n 1)
+V="$D/$(python3 -c 'import json,sys; print([e["video"] for e in json.load(open(sys.argv[1]))["episodes"] if e["split"] == "heldout"][-1])' "$D/manifest.json")"
 out=$("$RUNTIME" reward --artifact "$A" --video "$V" --json 2>&1) && pass "runtime reward" || fail "runtime reward: $out"
 [ "$(grep -c '"reward"' <<<"$out")" -ge 20 ] && pass "a reward per frame" || fail "runtime output: $out"
 expect_ok "expected" "$RAPL" expected --model "$M" --demos "$E" --data "$D" --episodes 4 --out "$WORK/expected.json"

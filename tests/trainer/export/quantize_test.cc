@@ -145,6 +145,7 @@ TEST(QuantizeGraph, ConventionsOfTheArtifact) {
   const graph::FloatGraph g = mini_resnet(3);
   std::vector<Range> ranges(g.tensors.size(), Range{-1.0f, 3.0f});
   ranges[g.input] = input_range(g.preprocess);
+  ranges[2] = Range{-5.0f, 5.0f};  // the max-pool output's own range, which must be ignored
   const artifact::EncoderGraph q = quantize_graph(g, ranges);
   ASSERT_EQ(q.ops.size(), g.ops.size());
   EXPECT_EQ(validate_graph(q), "");

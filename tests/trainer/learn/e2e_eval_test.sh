@@ -13,6 +13,9 @@ export RAPL_QUIET=1
 "$RAPL" prefs simulate --data "$WORK/avoid" --triplets 150 --seed 3 --out "$WORK/p.jsonl"
 "$RAPL" eval -q --data "$WORK/avoid" --demos "$WORK/experts" --prefs "$WORK/p.jsonl" --backbone "$BACKBONE" \
     --triplets 150 --seeds 1 --epochs 50 --rlhf-epochs 50 --out "$WORK/report"
+for f in report.md data-efficiency.png rho-bars.png coupling.png; do
+  [ -s "$WORK/report/$f" ] || { echo "missing $f"; exit 1; }
+done
 python3 - "$WORK/report/report.json" <<'PY'
 import json, sys
 rows = {(r["method"], r["triplets"]): r for r in json.load(open(sys.argv[1]))["rows"]}
@@ -22,6 +25,3 @@ ok = rapl >= pre + 0.02 and rapl >= 0.65
 print("e2e eval passed" if ok else "e2e eval FAILED")
 sys.exit(0 if ok else 1)
 PY
-for f in report.md data-efficiency.png rho-bars.png coupling.png; do
-  [ -s "$WORK/report/$f" ] || { echo "missing $f"; exit 1; }
-done
