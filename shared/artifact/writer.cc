@@ -1,10 +1,13 @@
 // Serializes an Artifact into the layout of format.h.
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
+#include <cstdlib>
 #include <cmath>
 #include <cstddef>
 #include <cstdio>
 #include <cstring>
-#include <fstream>
 
 #include "shared/artifact/artifact.h"
 #include "shared/artifact/crc32c.h"
@@ -119,19 +122,30 @@ bool write_artifact(const Artifact& a, std::vector<std::uint8_t>* out, std::stri
 bool write_artifact_file(const Artifact& a, const std::string& path, std::string* error) {
   std::vector<std::uint8_t> bytes;
   if (!write_artifact(a, &bytes, error)) return false;
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    f.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
-    f.flush();
-    if (!f) {
-      if (error) *error = "cannot write " + tmp;
-      std::remove(tmp.c_str());
-      return false;
-    }
+  // A unique temporary sibling (mkstemp), so neither a user's file nor a concurrent export is
+  // touched; renamed over `path` only once every byte is on disk.
+  std::string tmp = path + ".tmp-XXXXXX";
+  const int fd = ::mkstemp(tmp.data());
+  if (fd < 0) {
+    if (error) *error = "cannot create a temporary file next to " + path + ": " + std::strerror(errno);
+    return false;
+  }
+  std::size_t done = 0;
+  while (done < bytes.size()) {
+    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) break;
+    done += static_cast<std::size_t>(n);
+  }
+  const bool written = done == bytes.size() && ::fsync(fd) == 0;
+  ::close(fd);
+  if (!written) {
+    if (error) *error = "cannot write " + tmp + ": " + std::strerror(errno);
+    std::remove(tmp.c_str());
+    return false;
   }
   if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    if (error) *error = "cannot rename " + tmp + " to " + path;
+    if (error) *error = "cannot rename " + tmp + " to " + path + ": " + std::strerror(errno);
     std::remove(tmp.c_str());
     return false;
   }

@@ -1,6 +1,8 @@
 // Writer -> reader round trip, layout facts, and the text dump.
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include <cstring>
 #include <filesystem>
 
@@ -69,8 +71,17 @@ TEST(ArtifactRoundTrip, FileRoundTripAndDescribe) {
   std::filesystem::create_directories(dir);
   const std::string path = (dir / "robot.rapl").string();
   std::string err;
+  // A user's file that happens to be named like a temporary is never touched.
+  { std::FILE* f = std::fopen((path + ".tmp").c_str(), "w"); ASSERT_NE(f, nullptr); std::fputs("mine", f); std::fclose(f); }
   ASSERT_TRUE(write_artifact_file(testing::make_test_artifact(), path, &err)) << err;
-  EXPECT_FALSE(std::filesystem::exists(path + ".tmp"));
+  ASSERT_TRUE(write_artifact_file(testing::make_test_artifact(), path, &err)) << err;  // replaces
+  EXPECT_EQ(std::filesystem::file_size(path + ".tmp"), 4u);
+  std::size_t entries = 0;
+  for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator(dir)) ++entries;
+  EXPECT_EQ(entries, 2u);  // robot.rapl and the user's file: no temporary left behind
+  // A folder that does not exist: an error naming the path, nothing written.
+  EXPECT_FALSE(write_artifact_file(testing::make_test_artifact(), (dir / "no" / "x.rapl").string(), &err));
+  EXPECT_NE(err.find("x.rapl"), std::string::npos) << err;
   Artifact b;
   const ReadError e = read_artifact_file(path, &b);
   ASSERT_TRUE(e.ok()) << e.message;
