@@ -4,25 +4,42 @@
 
 namespace rapl::ot {
 
+namespace {
+
+// Validates x and writes its row norms. Column-wise passes only (x is column-major): a sum of
+// x - x is 0 exactly when every entry is finite.
+template <class Scalar>
+OtStatus row_norms(ConstMatrixRef<Scalar> x, Vector<Scalar>* norms) {
+  if (x.rows() == 0 || x.cols() == 0) return OtStatus::kEmptyInput;
+  if (!std::isfinite((x.array() - x.array()).sum())) return OtStatus::kNonFiniteInput;
+  *norms = x.array().square().rowwise().sum().sqrt().matrix();
+  if (!std::isfinite(norms->sum())) return OtStatus::kNonFiniteInput;  // |x|^2 overflows
+  if (norms->minCoeff() < zero_norm_threshold<Scalar>()) return OtStatus::kZeroVector;
+  return OtStatus::kOk;
+}
+
+}  // namespace
+
 template <class Scalar>
 OtStatus validate_embeddings(ConstMatrixRef<Scalar> x) {
-  if (x.rows() == 0 || x.cols() == 0) return OtStatus::kEmptyInput;
-  if (!x.allFinite()) return OtStatus::kNonFiniteInput;
-  for (Eigen::Index i = 0; i < x.rows(); ++i) {
-    const Scalar norm = x.row(i).norm();
-    if (!std::isfinite(norm)) return OtStatus::kNonFiniteInput;  // |x|^2 overflows
-    if (norm < zero_norm_threshold<Scalar>()) return OtStatus::kZeroVector;
-  }
+  Vector<Scalar> norms;
+  return row_norms<Scalar>(x, &norms);
+}
+
+template <class Scalar>
+OtStatus normalize_rows(ConstMatrixRef<Scalar> x, Matrix<Scalar>* unit_rows,
+                        Vector<Scalar>* norms) {
+  const OtStatus status = row_norms<Scalar>(x, norms);
+  if (status != OtStatus::kOk) return status;
+  unit_rows->resize(x.rows(), x.cols());
+  unit_rows->array() = x.array().colwise() / norms->array();
   return OtStatus::kOk;
 }
 
 template <class Scalar>
 OtStatus normalize_rows(ConstMatrixRef<Scalar> x, Matrix<Scalar>* unit_rows) {
-  const OtStatus status = validate_embeddings<Scalar>(x);
-  if (status != OtStatus::kOk) return status;
-  *unit_rows = x;
-  unit_rows->rowwise().normalize();
-  return OtStatus::kOk;
+  Vector<Scalar> norms;
+  return normalize_rows<Scalar>(x, unit_rows, &norms);
 }
 
 template <class Scalar>
@@ -51,6 +68,7 @@ OtStatus cosine_cost(ConstMatrixRef<Scalar> x, ConstMatrixRef<Scalar> y, Matrix<
 #define RAPL_OT_INSTANTIATE(S)                                                          \
   template OtStatus validate_embeddings<S>(ConstMatrixRef<S>);                          \
   template OtStatus normalize_rows<S>(ConstMatrixRef<S>, Matrix<S>*);                   \
+  template OtStatus normalize_rows<S>(ConstMatrixRef<S>, Matrix<S>*, Vector<S>*);       \
   template void cosine_cost_of_unit_rows<S>(ConstMatrixRef<S>, ConstMatrixRef<S>, Matrix<S>*); \
   template OtStatus cosine_cost<S>(ConstMatrixRef<S>, ConstMatrixRef<S>, Matrix<S>*);
 RAPL_OT_INSTANTIATE(float)

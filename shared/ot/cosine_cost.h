@@ -27,7 +27,13 @@ template <class Scalar>
 OtStatus validate_embeddings(ConstMatrixRef<Scalar> x);
 
 /// Writes x with every row scaled to unit Euclidean norm into `unit_rows` (resized to x's shape).
+/// `norms` is workspace for the row norms (resized to x.rows(); pass the same vector again to
+/// avoid allocating).
 /// @return the status of validate_embeddings(x); `unit_rows` is untouched unless kOk.
+template <class Scalar>
+OtStatus normalize_rows(ConstMatrixRef<Scalar> x, Matrix<Scalar>* unit_rows,
+                        Vector<Scalar>* norms);
+/// As above with a temporary workspace.
 template <class Scalar>
 OtStatus normalize_rows(ConstMatrixRef<Scalar> x, Matrix<Scalar>* unit_rows);
 

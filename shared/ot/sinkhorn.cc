@@ -5,6 +5,7 @@
 
 #include "shared/ot/cosine_cost.h"
 #include "shared/ot/sinkhorn_core.h"
+#include "shared/ot/sinkhorn_kernels.h"
 
 namespace rapl::ot {
 
@@ -39,9 +40,10 @@ OtStatus SinkhornSolver<Scalar>::solve(ConstMatrixRef<Scalar> x, ConstMatrixRef<
     return fail(result, OtStatus::kEmptyInput);
   }
   if (x.cols() != y.cols()) return fail(result, OtStatus::kDimensionMismatch);
-  OtStatus status = normalize_rows<Scalar>(x, &x_unit_);
+  // scratch_n_ / scratch_m_ hold the row norms here (run() reuses them at the same sizes).
+  OtStatus status = normalize_rows<Scalar>(x, &x_unit_, &scratch_n_);
   if (status != OtStatus::kOk) return fail(result, status);
-  status = normalize_rows<Scalar>(y, &y_unit_);
+  status = normalize_rows<Scalar>(y, &y_unit_, &scratch_m_);
   if (status != OtStatus::kOk) return fail(result, status);
   cosine_cost_of_unit_rows<Scalar>(x_unit_, y_unit_, &cost_);
   return run(cost_, /*warm=*/false, result);
@@ -52,7 +54,7 @@ OtStatus SinkhornSolver<Scalar>::solve_cost(ConstMatrixRef<Scalar> cost,
                                             SinkhornResult<Scalar>* result) {
   if (validate_params(params_) != OtStatus::kOk) return fail(result, OtStatus::kInvalidParameter);
   if (cost.rows() == 0 || cost.cols() == 0) return fail(result, OtStatus::kEmptyInput);
-  if (!cost.allFinite()) return fail(result, OtStatus::kNonFiniteInput);
+  // Finiteness is checked by the cold start, in the same pass over the cost.
   return run(cost, /*warm=*/false, result);
 }
 
@@ -84,17 +86,18 @@ OtStatus SinkhornSolver<Scalar>::run(ConstMatrixRef<Scalar> cost, bool warm,
   v_.setOnes(m);
   scratch_n_.resize(n);
   scratch_m_.resize(m);
+  const detail::OtKernels<Scalar>& loops = detail::best_ot_kernels<Scalar>();
   const auto cold_start = [&] {
     // f_i = min_j C_ij, g_j = min_i (C_ij - f_i), so f_i + g_j <= C_ij with equality somewhere
     // in every column; the kernel's entries are then <= 1 and no column is all zero.
-    f_ = cost.col(0);
-    for (Eigen::Index j = 1; j < m; ++j) f_ = f_.cwiseMin(cost.col(j));
+    f_.resize(n);
     g_.resize(m);
-    for (Eigen::Index j = 0; j < m; ++j) g_(j) = (cost.col(j) - f_).minCoeff();
     u_.setOnes();
     v_.setOnes();
+    return loops.cold_start_potentials(cost.data(), cost.outerStride(), n, m, f_.data(),
+                                       g_.data());
   };
-  if (!warm) cold_start();
+  if (!warm && !cold_start()) return fail(result, OtStatus::kNonFiniteInput);
 
   // Epsilon scaling (cold starts only) is a fallback: plain Sinkhorn first gets a tenth of the
   // budget (at least 20 iterations), which is enough for most problems; if it has not converged
@@ -160,16 +163,14 @@ OtStatus SinkhornSolver<Scalar>::run(ConstMatrixRef<Scalar> cost, bool warm,
   result->marginal_error = outcome.marginal_error;
   // One column-major pass builds the plan and the per-row costs sum_j C_ij P_ij.
   result->plan.resize(n, m);
-  scratch_n_.setZero();
-  for (Eigen::Index j = 0; j < m; ++j) {
-    result->plan.col(j) = (u_.array() * kernel_.col(j).array() * v_(j)).matrix();
-    scratch_n_.array() += cost.col(j).array() * result->plan.col(j).array();
-  }
+  const Scalar mass = loops.plan_and_row_costs(cost.data(), cost.outerStride(), kernel_.data(), kernel_.outerStride(),
+                           n, m, u_.data(), v_.data(), result->plan.data(), result->plan.outerStride(),
+                           scratch_n_.data());
   result->total_cost = scratch_n_.sum();
   result->row_reward = -Scalar(n) * scratch_n_;
   result->row_potential = f_.array() + eps * u_.array().log();
   result->col_potential = g_.array() + eps * v_.array().log();
-  if (!result->plan.allFinite()) return fail(result, OtStatus::kNumericalFailure);
+  if (!std::isfinite(mass)) return fail(result, OtStatus::kNumericalFailure);
   return OtStatus::kOk;
 }
 

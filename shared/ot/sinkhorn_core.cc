@@ -3,6 +3,8 @@
 #include <cmath>
 #include <limits>
 
+#include "shared/ot/sinkhorn_kernels.h"
+
 namespace rapl::ot::detail {
 namespace {
 
@@ -45,17 +47,10 @@ bool all_positive_finite(const VectorView<Scalar>& x) {
 template <class Scalar>
 void recompute_kernel(ConstMatrixRef<Scalar> cost, VectorView<Scalar> f, VectorView<Scalar> g,
                       Scalar epsilon, MatrixView<Scalar> kernel) {
-  // A plain loop over glibc's exp: measured faster than Eigen's packet exp on the SSE2 baseline
-  // (this is the O(n m) part of every cold solve).
-  const Scalar inv_eps = Scalar(1) / epsilon;
-  const Eigen::Index n = cost.rows();
-  const Scalar* fp = f.data();
-  for (Eigen::Index j = 0; j < cost.cols(); ++j) {
-    const Scalar* c = cost.col(j).data();
-    Scalar* k = kernel.col(j).data();
-    const Scalar gj = g(j);
-    for (Eigen::Index i = 0; i < n; ++i) k[i] = std::exp((fp[i] + gj - c[i]) * inv_eps);
-  }
+  // The O(n m) part of every cold solve: a vectorised exp where the CPU allows (sinkhorn_kernels.h).
+  best_ot_kernels<Scalar>().fill_kernel(cost.data(), cost.outerStride(), f.data(), g.data(),
+                                         cost.rows(), cost.cols(), Scalar(1) / epsilon,
+                                         kernel.data(), kernel.outerStride());
 }
 
 template <class Scalar>
@@ -72,10 +67,9 @@ void absorb_scalings(ConstMatrixRef<Scalar> cost, MatrixView<Scalar> kernel, Vec
 template <class Scalar>
 void weighted_row_costs(ConstMatrixRef<Scalar> cost, ConstMatrixRef<Scalar> kernel,
                         VectorView<Scalar> v, VectorView<Scalar> w) {
-  w.setZero();
-  for (Eigen::Index j = 0; j < cost.cols(); ++j) {
-    w.array() += v(j) * (cost.col(j).array() * kernel.col(j).array());
-  }
+  best_ot_kernels<Scalar>().weighted_row_costs(cost.data(), cost.outerStride(), kernel.data(),
+                                                kernel.outerStride(), cost.rows(), cost.cols(),
+                                                v.data(), w.data());
 }
 
 template <class Scalar>
@@ -91,6 +85,13 @@ SinkhornOutcome run_sinkhorn(ConstMatrixRef<Scalar> cost, MatrixView<Scalar> ker
   const Scalar eps_log_b = eps * std::log(b);
   const double tol = params.tolerance;
   const Scalar tau = absorption_bound<Scalar>();
+  const OtKernels<Scalar>& k = best_ot_kernels<Scalar>();
+  const auto kernel_times_v = [&] {  // u = K v
+    k.matvec(kernel.data(), kernel.outerStride(), n, m, v.data(), u.data());
+  };
+  const auto kernel_transposed_times_u = [&] {  // scratch_m = K^T u
+    k.matvec_transposed(kernel.data(), kernel.outerStride(), n, m, u.data(), scratch_m.data());
+  };
   const Scalar inv_tau = Scalar(1) / tau;
   SinkhornOutcome out;
   bool log_domain = params.method == SinkhornMethod::kLogDomain;
@@ -131,8 +132,7 @@ SinkhornOutcome run_sinkhorn(ConstMatrixRef<Scalar> cost, MatrixView<Scalar> ker
     }
 
     // Row update: u = a / (K v).
-    u.noalias() = kernel * v;
-    if (!all_positive_finite<Scalar>(u)) {
+    if (!k.row_scaling(kernel.data(), kernel.outerStride(), n, m, v.data(), a, u.data())) {
       // v is still valid: fold it into g and take an exact log-domain row step instead.
       g.array() += eps * v.array().log();
       v.setOnes();
@@ -147,11 +147,11 @@ SinkhornOutcome run_sinkhorn(ConstMatrixRef<Scalar> cost, MatrixView<Scalar> ker
       }
       continue;  // a rescue counts as an iteration
     }
-    u.array() = a / u.array();
 
-    // Column marginal of the plan diag(u) K diag(v): v .* (K^T u).
-    scratch_m.noalias() = kernel.transpose() * u;
-    if (!all_positive_finite<Scalar>(scratch_m)) {
+    // Column marginal of the plan diag(u) K diag(v): v .* (K^T u), and its L1 error.
+    Scalar column_error = 0;
+    if (!k.column_marginal(kernel.data(), kernel.outerStride(), n, m, u.data(), v.data(), b,
+                           scratch_m.data(), &column_error)) {
       // u and v are valid: absorb them and fall back to a log-domain column step.
       f.array() += eps * u.array().log();
       g.array() += eps * v.array().log();
@@ -168,8 +168,7 @@ SinkhornOutcome run_sinkhorn(ConstMatrixRef<Scalar> cost, MatrixView<Scalar> ker
       continue;
     }
     consecutive_rescues = 0;
-    const double err =
-        static_cast<double>((v.array() * scratch_m.array() - b).abs().sum());
+    const double err = static_cast<double>(column_error);
     out.marginal_error = err;
     if (!std::isfinite(err)) {
       out.numerical_failure = true;
@@ -200,10 +199,10 @@ SinkhornOutcome run_sinkhorn(ConstMatrixRef<Scalar> cost, MatrixView<Scalar> ker
       }
       out.marginal_error = err;
     } else {
-      u.noalias() = kernel * v;
+      kernel_times_v();
       if (all_positive_finite<Scalar>(u)) {
         u.array() = a / u.array();
-        scratch_m.noalias() = kernel.transpose() * u;
+        kernel_transposed_times_u();
         out.marginal_error =
             static_cast<double>((v.array() * scratch_m.array() - b).abs().sum());
       } else {
@@ -212,7 +211,7 @@ SinkhornOutcome run_sinkhorn(ConstMatrixRef<Scalar> cost, MatrixView<Scalar> ker
         log_domain_row_update<Scalar>(cost, f, g, eps, scratch_n, u);
         u.setOnes();
         recompute_kernel<Scalar>(cost, f, g, eps, kernel);
-        scratch_m.noalias() = kernel.transpose() * u;
+        kernel_transposed_times_u();
         out.marginal_error = static_cast<double>((scratch_m.array() - b).abs().sum());
       }
     }

@@ -24,6 +24,7 @@
 
 #include "shared/ot/cosine_cost.h"
 #include "shared/ot/sinkhorn.h"
+#include "shared/ot/sinkhorn_kernels.h"
 #include "shared/ot/streaming_ot_reward.h"
 #include "shared/random/rng.h"
 
@@ -167,9 +168,10 @@ int solve(const std::string& dir, const std::map<std::string, std::string>& f) {
     t_e2e.push_back(std::chrono::duration<double, std::micro>(t2 - t1).count());
   }
   std::printf("rapl_solve_us=%.3f rapl_end_to_end_us=%.3f iterations=%d converged=%d "
-              "marginal_error=%.3g total_cost=%.15g\n",
+              "marginal_error=%.3g total_cost=%.15g isa=%s\n",
               median(t_cost), median(t_e2e), r.iterations, r.converged ? 1 : 0, r.marginal_error,
-              static_cast<double>(r.total_cost));
+              static_cast<double>(r.total_cost),
+              rapl::ot::detail::to_string(rapl::ot::detail::best_ot_isa()));
   return 0;
 }
 

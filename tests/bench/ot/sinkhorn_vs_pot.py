@@ -102,7 +102,7 @@ def main():
             ratio = t_pot / t_ours
             ratio_e2e = t_pot_e2e / t_ours_e2e
             worst_ratio = ratio if worst_ratio is None else min(worst_ratio, ratio)
-            print(f"eps={eps:g}: ours {t_ours:.1f} us ({ours['iterations']} it, converged={ours['converged']}), "
+            print(f"eps={eps:g} [{ours.get('isa', '?')}]: ours {t_ours:.1f} us ({ours['iterations']} it, converged={ours['converged']}), "
                   f"POT {t_pot:.1f} us ({pot_iterations} it) -> {ratio:.1f}x | end to end: ours "
                   f"{t_ours_e2e:.1f} us, POT {t_pot_e2e:.1f} us -> {ratio_e2e:.1f}x | "
                   f"max |plan diff| {diff:.2e} (plan entries ~{1.0 / (args.n * args.m):.1e}); "
