@@ -3,6 +3,7 @@
 // compiled per ISA. The including translation unit defines RAPL_OT_VECTOR_BYTES (16, 32 or 64)
 // and RAPL_OT_TABLE_NAME (a suffix), is compiled with the matching -m flags, and includes no
 // Eigen: everything here sits in an anonymous namespace, so each TU has its own copy.
+#include <algorithm>
 #include <cstdint>
 #include <cstring>
 #include <limits>
@@ -212,13 +213,28 @@ inline V zero_first_lanes(const V& x, std::ptrdiff_t skip) {
   return lane >= static_cast<decltype(lane[0] + 0)>(skip) ? x : V{};
 }
 
-// out = K v. Rows in blocks of four vectors with the accumulators in registers over all columns;
-// the last partial vector starts at n - W and recomputes a few rows (same sums in the same
-// order, so the same values) instead of a scalar tail.
+// NV row vectors of out = K v in one pass over the columns, the accumulators in registers
+// (NV independent FMA chains hide the FMA latency). starts[k]: first row of vector k.
+template <class Scalar, int NV>
+inline void matvec_rows(const Scalar* kernel, std::ptrdiff_t ld, std::ptrdiff_t m,
+                        const Scalar* v, const std::ptrdiff_t* starts, Scalar* out) {
+  using V = typename VecOf<Scalar>::type;
+  V acc[NV];
+  for (int k = 0; k < NV; ++k) acc[k] = V{};
+  const Scalar* col = kernel;
+  for (std::ptrdiff_t j = 0; j < m; ++j, col += ld) {
+    const Scalar vj = v[j];
+    for (int k = 0; k < NV; ++k) acc[k] += load<V>(col + starts[k]) * vj;
+  }
+  for (int k = 0; k < NV; ++k) store(out + starts[k], acc[k]);
+}
+
+// out = K v, up to eight row vectors per pass over the columns. The last vector starts at n - W
+// when n is not a multiple of W: it recomputes a few rows with the same operations in the same
+// order (so the same values) instead of a scalar tail.
 template <class Scalar>
 void matvec(const Scalar* kernel, std::ptrdiff_t ld, std::ptrdiff_t n, std::ptrdiff_t m,
             const Scalar* v, Scalar* out) {
-  using V = typename VecOf<Scalar>::type;
   constexpr std::ptrdiff_t W = kLanes<Scalar>;
   if (n < W) {
     for (std::ptrdiff_t i = 0; i < n; ++i) {
@@ -228,33 +244,45 @@ void matvec(const Scalar* kernel, std::ptrdiff_t ld, std::ptrdiff_t n, std::ptrd
     }
     return;
   }
-  std::ptrdiff_t i = 0;
-  for (; i + 4 * W <= n; i += 4 * W) {
-    V a0{}, a1{}, a2{}, a3{};
-    const Scalar* p = kernel + i;
-    for (std::ptrdiff_t j = 0; j < m; ++j, p += ld) {
-      const Scalar vj = v[j];
-      a0 += load<V>(p) * vj;
-      a1 += load<V>(p + W) * vj;
-      a2 += load<V>(p + 2 * W) * vj;
-      a3 += load<V>(p + 3 * W) * vj;
+  const std::ptrdiff_t vectors = (n + W - 1) / W;
+  for (std::ptrdiff_t first = 0; first < vectors; first += 8) {
+    const int count = static_cast<int>(std::min<std::ptrdiff_t>(8, vectors - first));
+    std::ptrdiff_t starts[8];
+    for (int k = 0; k < count; ++k) starts[k] = std::min((first + k) * W, n - W);
+    switch (count) {
+      case 8: matvec_rows<Scalar, 8>(kernel, ld, m, v, starts, out); break;
+      case 7: matvec_rows<Scalar, 7>(kernel, ld, m, v, starts, out); break;
+      case 6: matvec_rows<Scalar, 6>(kernel, ld, m, v, starts, out); break;
+      case 5: matvec_rows<Scalar, 5>(kernel, ld, m, v, starts, out); break;
+      case 4: matvec_rows<Scalar, 4>(kernel, ld, m, v, starts, out); break;
+      case 3: matvec_rows<Scalar, 3>(kernel, ld, m, v, starts, out); break;
+      case 2: matvec_rows<Scalar, 2>(kernel, ld, m, v, starts, out); break;
+      default: matvec_rows<Scalar, 1>(kernel, ld, m, v, starts, out); break;
     }
-    store(out + i, a0);
-    store(out + i + W, a1);
-    store(out + i + 2 * W, a2);
-    store(out + i + 3 * W, a3);
-  }
-  for (; i < n; i += W) {
-    const std::ptrdiff_t start = i + W <= n ? i : n - W;
-    V a0{};
-    const Scalar* p = kernel + start;
-    for (std::ptrdiff_t j = 0; j < m; ++j, p += ld) a0 += load<V>(p) * v[j];
-    store(out + start, a0);
   }
 }
 
-// out_j = <K[:, j], u>, four columns per pass sharing the loads of u; the rows past the last
-// full vector are read as one vector ending at row n with the already-counted lanes zeroed.
+// NC dot products out_j = <K[:, j], u>, j = j0 .. j0 + NC - 1, sharing the loads of u.
+template <class Scalar, int NC>
+inline void dot_columns(const Scalar* kernel, std::ptrdiff_t ld, std::ptrdiff_t n,
+                        std::ptrdiff_t full, const Scalar* u,
+                        const typename VecOf<Scalar>::type& u_tail, Scalar* out) {
+  using V = typename VecOf<Scalar>::type;
+  constexpr std::ptrdiff_t W = kLanes<Scalar>;
+  V acc[NC];
+  for (int c = 0; c < NC; ++c) acc[c] = V{};
+  for (std::ptrdiff_t i = 0; i < full; i += W) {
+    const V ui = load<V>(u + i);
+    for (int c = 0; c < NC; ++c) acc[c] += load<V>(kernel + c * ld + i) * ui;
+  }
+  if (full != n) {
+    for (int c = 0; c < NC; ++c) acc[c] += load<V>(kernel + c * ld + n - W) * u_tail;
+  }
+  for (int c = 0; c < NC; ++c) out[c] = horizontal_sum<Scalar>(acc[c]);
+}
+
+// out = K^T u, eight columns per pass; the rows past the last full vector are read as one vector
+// ending at row n with the already-counted lanes zeroed.
 template <class Scalar>
 void matvec_transposed(const Scalar* kernel, std::ptrdiff_t ld, std::ptrdiff_t n, std::ptrdiff_t m,
                        const Scalar* u, Scalar* out) {
@@ -269,40 +297,10 @@ void matvec_transposed(const Scalar* kernel, std::ptrdiff_t ld, std::ptrdiff_t n
     return;
   }
   const std::ptrdiff_t full = n - n % W;  // rows [0, full) in whole vectors
-  const std::ptrdiff_t skip = W - n % W;  // lanes of the last vector already counted
-  const V u_tail = n % W != 0 ? zero_first_lanes<Scalar>(load<V>(u + n - W), skip) : V{};
+  const V u_tail = n % W != 0 ? zero_first_lanes<Scalar>(load<V>(u + n - W), W - n % W) : V{};
   std::ptrdiff_t j = 0;
-  for (; j + 4 <= m; j += 4) {
-    const Scalar* k0 = kernel + j * ld;
-    const Scalar* k1 = k0 + ld;
-    const Scalar* k2 = k1 + ld;
-    const Scalar* k3 = k2 + ld;
-    V a0{}, a1{}, a2{}, a3{};
-    for (std::ptrdiff_t i = 0; i < full; i += W) {
-      const V ui = load<V>(u + i);
-      a0 += load<V>(k0 + i) * ui;
-      a1 += load<V>(k1 + i) * ui;
-      a2 += load<V>(k2 + i) * ui;
-      a3 += load<V>(k3 + i) * ui;
-    }
-    if (full != n) {
-      a0 += load<V>(k0 + n - W) * u_tail;
-      a1 += load<V>(k1 + n - W) * u_tail;
-      a2 += load<V>(k2 + n - W) * u_tail;
-      a3 += load<V>(k3 + n - W) * u_tail;
-    }
-    out[j] = horizontal_sum<Scalar>(a0);
-    out[j + 1] = horizontal_sum<Scalar>(a1);
-    out[j + 2] = horizontal_sum<Scalar>(a2);
-    out[j + 3] = horizontal_sum<Scalar>(a3);
-  }
-  for (; j < m; ++j) {
-    const Scalar* k0 = kernel + j * ld;
-    V a0{};
-    for (std::ptrdiff_t i = 0; i < full; i += W) a0 += load<V>(k0 + i) * load<V>(u + i);
-    if (full != n) a0 += load<V>(k0 + n - W) * u_tail;
-    out[j] = horizontal_sum<Scalar>(a0);
-  }
+  for (; j + 8 <= m; j += 8) dot_columns<Scalar, 8>(kernel + j * ld, ld, n, full, u, u_tail, out + j);
+  for (; j < m; ++j) dot_columns<Scalar, 1>(kernel + j * ld, ld, n, full, u, u_tail, out + j);
 }
 
 template <class Scalar>
