@@ -2,9 +2,10 @@
 /// @file
 /// The one interface between the reward runtime and wherever its images come from. Backends:
 /// a video file (video_file_source.h), a folder of images (image_folder_source.h), a V4L2 camera
-/// through OpenCV (v4l2_camera_source.h) and an in-process HIL stream a simulator pushes rendered
-/// frames into (hil_frame_stream.h). Every backend yields 8-bit images (BGR for colour, as OpenCV
-/// decodes them).
+/// through OpenCV (v4l2_camera_source.h), an in-process HIL stream a simulator pushes rendered
+/// frames into (hil_frame_stream.h) and the HIL camera's socket (socket_camera_source.h), which
+/// feeds such a stream from rapl-hil-camera. Every backend yields 8-bit images (BGR for colour,
+/// as OpenCV decodes them).
 ///
 /// Usage:
 ///   std::string err;
@@ -20,6 +21,7 @@
 #include <opencv2/core.hpp>
 
 #include <cstdint>
+#include <limits>
 #include <string>
 
 #include "firmware/frames/frame_view.h"
@@ -40,6 +42,13 @@ struct CapturedFrame {
   cv::Mat image;              ///< 8-bit, 1 or 3 channels (BGR), continuous or not; reused between calls
   std::int64_t index = -1;    ///< 0-based position in the stream
   double timestamp_s = -1.0;  ///< seconds since the stream's start (video: index / fps); < 0 if unknown
+  /// Episode number (0, 1, ...) for sources that carry episodes (the HIL camera,
+  /// socket_camera_source.h): a change of it is an episode boundary. -1 for the others (one
+  /// source = one episode).
+  std::int64_t episode = -1;
+  /// Ground-truth reward a simulator sent with the frame (evaluation only, never a pipeline
+  /// input); NaN when the source has none.
+  double gt_reward = std::numeric_limits<double>::quiet_NaN();
   /// A view of `image` (valid while `image` is unchanged); PixelOrder::kBgr.
   FrameView view() const;
 };

@@ -12,7 +12,7 @@ HilFrameStream::HilFrameStream(const HilStreamOptions& options) : options_(optio
   for (std::size_t i = 0; i < slots_.size(); ++i) free_.push_back(i);
 }
 
-HilFrameStream::PushResult HilFrameStream::push(const cv::Mat& image, double timestamp_s) {
+HilFrameStream::PushResult HilFrameStream::push(const cv::Mat& image, double timestamp_s, const FrameTags& tags) {
   if (image.empty() || image.depth() != CV_8U) return PushResult::kBadFrame;
   std::unique_lock lock(mutex_);
   if (closed_) return PushResult::kClosed;
@@ -30,7 +30,9 @@ HilFrameStream::PushResult HilFrameStream::push(const cv::Mat& image, double tim
   }
   image.copyTo(slots_[slot].image);  // reuses the slot's buffer when the size is unchanged
   slots_[slot].timestamp_s = timestamp_s;
-  slots_[slot].index = pushed_++;
+  slots_[slot].index = tags.index >= 0 ? tags.index : pushed_;
+  slots_[slot].tags = tags;
+  ++pushed_;
   ring_[(head_ + count_) % options_.capacity] = slot;
   ++count_;
   lock.unlock();
@@ -62,6 +64,8 @@ SourceStatus HilFrameStream::next(CapturedFrame* out) {
   cv::swap(out->image, slots_[slot].image);
   out->index = slots_[slot].index;
   out->timestamp_s = slots_[slot].timestamp_s;
+  out->episode = slots_[slot].tags.episode;
+  out->gt_reward = slots_[slot].tags.gt_reward;
   free_.push_back(slot);
   return SourceStatus::kOk;
 }

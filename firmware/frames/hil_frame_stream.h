@@ -18,6 +18,7 @@
 /// image to keep it beyond the next call.
 #include <condition_variable>
 #include <cstdint>
+#include <limits>
 #include <mutex>
 #include <string>
 #include <vector>
@@ -25,6 +26,13 @@
 #include "firmware/frames/frame_source.h"
 
 namespace rapl::frames {
+
+/// What a producer may attach to a frame (CapturedFrame's fields of the same names).
+struct FrameTags {
+  std::int64_t index = -1;    ///< < 0: the stream numbers frames itself (0, 1, ... in push order)
+  std::int64_t episode = -1;  ///< episode number, -1 for none
+  double gt_reward = std::numeric_limits<double>::quiet_NaN();  ///< evaluation side channel
+};
 
 struct HilStreamOptions {
   std::size_t capacity = 4;  ///< frames held at most (>= 1)
@@ -42,7 +50,7 @@ class HilFrameStream : public FrameSource {
     kBadFrame,       ///< empty image or not 8-bit; discarded
   };
   /// Producer side (any thread): copies `image` (8-bit, 1 or 3 channels, BGR) into the queue.
-  PushResult push(const cv::Mat& image, double timestamp_s);
+  PushResult push(const cv::Mat& image, double timestamp_s, const FrameTags& tags = {});
   /// Ends the stream (any thread); wakes a waiting next().
   void close();
 
@@ -58,6 +66,7 @@ class HilFrameStream : public FrameSource {
     cv::Mat image;
     double timestamp_s = 0;
     std::int64_t index = 0;
+    FrameTags tags;
   };
   HilStreamOptions options_;
   mutable std::mutex mutex_;

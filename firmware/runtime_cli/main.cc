@@ -1,5 +1,5 @@
-// rapl-runtime: the robot's reward runtime. `reward` streams a video / image folder / camera
-// through the int8 encoder and the streaming OT reward of an artifact; `bench` measures per-stage
+// rapl-runtime: the robot's reward runtime. `reward` streams a video / image folder / camera / the
+// HIL camera's socket through the int8 encoder and the streaming OT reward of an artifact; `bench` measures per-stage
 // latency and memory; `inspect` prints what an artifact holds; `check` compares
 // an artifact with the trainer's float model on the same videos. docs/runtime.md.
 #include <CLI/CLI.hpp>

@@ -1,6 +1,7 @@
 // rapl-runtime reward: one episode (a video, an image folder or a camera) through the pipeline;
 // per-frame reward, closest demo and latency as a table or JSON lines, then an end-of-episode
-// summary with the final per-frame rewards and their agreement with the offline solve.
+// summary with the final per-frame rewards and their agreement with the offline solve. With
+// --source hil:<socket>, the HIL camera's episodes instead (hil_reward.cc).
 #include <nlohmann/json.hpp>
 
 #include <cmath>
@@ -9,6 +10,7 @@
 #include <vector>
 
 #include "firmware/runtime_cli/commands.h"
+#include "firmware/runtime_cli/hil_reward.h"
 #include "firmware/runtime_cli/runtime_support.h"
 #include "shared/ot/sinkhorn.h"
 
@@ -18,9 +20,24 @@ namespace {
 struct RewardArgs {
   PipelineArgs pipeline;
   SourceArgs source;
+  std::string source_spec;  ///< --source hil:<socket>: the HIL camera, many episodes (hil_reward.h)
   bool json = false;
   long max_frames = -1;
+  std::size_t queue_frames = 4;
+  double frame_timeout_s = 10;
 };
+
+int run_hil(const RewardArgs& args) {
+  HilRewardArgs h;
+  h.pipeline = args.pipeline;
+  h.json = args.json;
+  h.max_frames = args.max_frames;
+  h.queue_frames = args.queue_frames;
+  h.frame_timeout_s = args.frame_timeout_s;
+  std::string err;
+  if (!parse_source_spec(args.source_spec, &h.endpoint, &err)) throw CLI::ValidationError(err);
+  return run_hil_reward(h);
+}
 
 // JSON number, or null for a non-finite value.
 nlohmann::ordered_json number(double v) { return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(nullptr); }
@@ -156,20 +173,28 @@ int run_reward(const RewardArgs& args) {
 
 void add_reward_command(CLI::App& app, int* status) {
   auto args = std::make_shared<RewardArgs>();
-  CLI::App* cmd = app.add_subcommand("reward", "per-frame reward of one episode (video, image folder or camera)");
+  CLI::App* cmd = app.add_subcommand("reward", "per-frame reward of one episode (video, image folder or camera) "
+                                                "or of the HIL camera's episodes");
   add_pipeline_options(cmd, &args->pipeline);
   auto* video = cmd->add_option("--video", args->source.video, "a video file (e.g. a dataset's episodes/ep-0000.avi)");
   auto* images = cmd->add_option("--images", args->source.images, "a folder of images, read in sorted name order");
   auto* camera = cmd->add_option("--camera", args->source.camera, "a V4L2 camera device, e.g. /dev/video0");
-  video->excludes(images)->excludes(camera);
-  images->excludes(camera);
+  auto* source = cmd->add_option("--source", args->source_spec,
+                                 "hil:<socket path> or hil:tcp:<host>:<port>: episodes from rapl-hil-camera");
+  video->excludes(images)->excludes(camera)->excludes(source);
+  images->excludes(camera)->excludes(source);
+  camera->excludes(source);
+  cmd->add_option("--queue-frames", args->queue_frames, "--source hil: frames held before the oldest is dropped")
+      ->check(CLI::Range(1, 1024));
+  cmd->add_option("--frame-timeout-s", args->frame_timeout_s, "--source hil: fail when no frame comes for this long")
+      ->check(CLI::Range(0.001, 86400.0));
   cmd->add_option("--fps", args->source.fps, "frame rate of an image folder (timestamps)");
   cmd->add_option("--max-frames", args->max_frames, "stop after this many frames (a camera runs until stopped)");
   cmd->add_flag("--json", args->json, "JSON lines (one per frame, then a summary) instead of a table");
-  cmd->callback([args, status, video, images, camera] {
-    if (video->count() + images->count() + camera->count() != 1)
-      throw CLI::ValidationError("give one frame source: --video, --images or --camera");
-    *status = run_reward(*args);
+  cmd->callback([args, status, video, images, camera, source] {
+    if (video->count() + images->count() + camera->count() + source->count() != 1)
+      throw CLI::ValidationError("give one frame source: --video, --images, --camera or --source hil:<socket>");
+    *status = source->count() ? run_hil(*args) : run_reward(*args);
   });
 }
 
