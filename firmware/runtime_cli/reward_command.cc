@@ -131,6 +131,7 @@ int run_reward(const RewardArgs& args) {
   if (args.json) {
     nlohmann::ordered_json j;
     j["type"] = "summary";
+    j["source"] = src->describe();
     j["frames_read"] = read;
     j["frames_rewarded"] = n;
     j["frames_refused"] = refused;

@@ -54,6 +54,7 @@ ok = [f for f in frames if f["status"] == "ok"]
 assert len(ok) == 19 and frames[5]["status"] == "constant_frame" and "reason" in frames[5]
 assert all(abs(f["reward"] - (10 * f["ot_reward"] + 20)) < 1e-6 for f in ok)
 s = summary[0]
+assert s["source"].startswith("video "), s["source"]
 assert len(s["episode_rewards"]) == 19 and s["offline_max_abs_diff"] <= 1e-4, s
 assert s["closest_demo"] == s["offline_closest_demo"] == ok[-1]["closest_demo"]
 ' <<<"$out" && pass "JSON lines parse and agree" || fail "JSON lines: $out"

@@ -53,6 +53,7 @@ for k, f in enumerate(frames):
 s = summary[0]
 assert s["frames_read"] == n and s["frames_rewarded"] == n and s["frames_refused"] == 0, s
 assert s["source_error"] is None, s["source_error"]
+assert s["source"].startswith("camera /dev/video0"), s["source"]
 assert len(s["episode_rewards"]) == n and all(finite(v) for v in s["episode_rewards"]), s["episode_rewards"]
 assert s["closest_demo"] == s["offline_closest_demo"] == frames[-1]["closest_demo"], s
 assert finite(s["offline_max_abs_diff"]) and s["offline_max_abs_diff"] <= 1e-4, s["offline_max_abs_diff"]
