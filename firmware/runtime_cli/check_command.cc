@@ -15,6 +15,7 @@
 #include "firmware/runtime_cli/commands.h"
 #include "firmware/runtime_cli/runtime_support.h"
 #include "shared/stats/rank_correlation.h"
+#include "shared/stats/similarity.h"
 
 namespace rapl::runtime_cli {
 namespace {
@@ -24,12 +25,6 @@ struct CheckArgs {
   std::string expected;
   bool json = false;
 };
-
-double cosine(std::span<const float> a, const std::vector<double>& b) {
-  double ab = 0, aa = 0, bb = 0;
-  for (std::size_t i = 0; i < a.size(); ++i) ab += a[i] * b[i], aa += double(a[i]) * a[i], bb += b[i] * b[i];
-  return aa > 0 && bb > 0 ? ab / std::sqrt(aa * bb) : 0.0;
-}
 
 double mean(const std::vector<double>& v) {
   double s = 0;
@@ -128,7 +123,7 @@ int run_check(const CheckArgs& args) {
     const int n = p.frame_count();
     std::vector<double> cos(n), final_rewards(n);
     for (int t = 0; t < n; ++t) {
-      cos[t] = cosine(p.embedding(t), want[static_cast<std::size_t>(t)]);
+      cos[t] = stats::cosine_similarity(p.embedding(t), want[static_cast<std::size_t>(t)]);
       min_cos = std::min(min_cos, cos[t]);
       all_cos.push_back(cos[t]);
     }

@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "shared/random/rng.h"
+#include "shared/stats/similarity.h"
 #include "trainer/data/dataset.h"
 #include "trainer/export/quantize_graph.h"
 #include "trainer/graph/float_executor.h"
@@ -23,15 +24,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-double cosine(std::span<const float> a, std::span<const float> b) {
-  double ab = 0, aa = 0, bb = 0;
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    ab += static_cast<double>(a[i]) * b[i];
-    aa += static_cast<double>(a[i]) * a[i];
-    bb += static_cast<double>(b[i]) * b[i];
-  }
-  return aa > 0 && bb > 0 ? ab / std::sqrt(aa * bb) : (aa == bb ? 1.0 : 0.0);
-}
+using stats::cosine_similarity;
 
 // Frames for calibration: a seeded choice of episodes, evenly spaced frames in each.
 std::vector<cv::Mat> calibration_frames(const fs::path& dir, int count, std::uint64_t seed) {
@@ -112,7 +105,7 @@ ExportReport export_artifact(const ExportOptions& o) {
     }
     observer.next_frame();
     const std::vector<float> want = to_floats(torch_emb[static_cast<long>(f)]);
-    graph_min_cos = std::min(graph_min_cos, cosine(ex.output(), want));
+    graph_min_cos = std::min(graph_min_cos, cosine_similarity(ex.output(), want));
     if (o.progress && (f + 1) % 32 == 0) {
       std::fprintf(stderr, "\rcalibrating: %zu/%zu frames", f + 1, frames.size());
     }
@@ -148,7 +141,7 @@ ExportReport export_artifact(const ExportOptions& o) {
     for (const std::vector<float>& d : demos) {
       for (std::size_t t = 0; t < d.size() / dim; ++t, ++row) {
         for (std::uint32_t i = 0; i < dim; ++i) deq[i] = a.references.scales[row] * a.references.values[row * dim + i];
-        ref_min_cos = std::min(ref_min_cos, cosine(deq, std::span<const float>(d.data() + t * dim, dim)));
+        ref_min_cos = std::min(ref_min_cos, cosine_similarity(deq, std::span<const float>(d.data() + t * dim, dim)));
       }
     }
   }

@@ -9,6 +9,7 @@
 #include <random>
 
 #include "firmware/nn/encoder.h"
+#include "shared/stats/similarity.h"
 #include "trainer/export/calibrate.h"
 #include "trainer/export/quantize_graph.h"
 #include "trainer/graph/float_executor.h"
@@ -16,11 +17,7 @@
 namespace rapl::exporting {
 namespace {
 
-double cosine(std::span<const float> a, std::span<const float> b) {
-  double ab = 0, aa = 0, bb = 0;
-  for (std::size_t i = 0; i < a.size(); ++i) ab += a[i] * b[i], aa += a[i] * a[i], bb += b[i] * b[i];
-  return ab / std::sqrt(aa * bb);
-}
+using stats::cosine_similarity;
 
 std::vector<float> randn(std::size_t n, float stddev, std::mt19937& gen) {
   std::normal_distribution<float> d(0.0f, stddev);
@@ -124,7 +121,7 @@ Fidelity run_fidelity(CalibrationMethod method, double percentile) {
     EXPECT_EQ(enc.set_input_real(img), nn::EncoderStatus::kOk);
     EXPECT_EQ(enc.run(), nn::EncoderStatus::kOk);
     EXPECT_EQ(enc.output_real(out), nn::EncoderStatus::kOk);
-    const double c = cosine(out, ex.output());
+    const double c = cosine_similarity(out, ex.output());
     sum += c;
     fid.min_cosine = std::min(fid.min_cosine, c);
   }
