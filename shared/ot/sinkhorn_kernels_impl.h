@@ -185,6 +185,9 @@ inline Scalar exp_one(Scalar x) {
   return exp_vec(splat<V>(x))[0];
 }
 
+// K_ij = exp((f_i + g_j - C_ij) * inv_eps). Two vectors per step (two independent exp chains
+// for the scheduler); the last vector of a column starts at n - W when n is not a multiple of W
+// and rewrites a few entries with the same values instead of a scalar tail.
 template <class Scalar>
 void fill_kernel(const Scalar* cost, std::ptrdiff_t ld_cost, const Scalar* f, const Scalar* g,
                  std::ptrdiff_t n, std::ptrdiff_t m, Scalar inv_eps, Scalar* kernel,
@@ -195,11 +198,25 @@ void fill_kernel(const Scalar* cost, std::ptrdiff_t ld_cost, const Scalar* f, co
     const Scalar* c = cost + j * ld_cost;
     Scalar* k = kernel + j * ld_kernel;
     const Scalar gj = g[j];
-    std::ptrdiff_t i = 0;
-    for (; i + W <= n; i += W) {
-      store(k + i, exp_vec((load<V>(f + i) + gj - load<V>(c + i)) * inv_eps));
+    if (n < W) {
+      for (std::ptrdiff_t i = 0; i < n; ++i) k[i] = exp_one<Scalar>((f[i] + gj - c[i]) * inv_eps);
+      continue;
     }
-    for (; i < n; ++i) k[i] = exp_one<Scalar>((f[i] + gj - c[i]) * inv_eps);
+    const auto argument = [&](std::ptrdiff_t i) {
+      return (load<V>(f + i) + gj - load<V>(c + i)) * inv_eps;
+    };
+    std::ptrdiff_t i = 0;
+    for (; i + 2 * W <= n; i += 2 * W) {
+      const V e0 = exp_vec(argument(i));
+      const V e1 = exp_vec(argument(i + W));
+      store(k + i, e0);
+      store(k + i + W, e1);
+    }
+    if (i + W <= n) {
+      store(k + i, exp_vec(argument(i)));
+      i += W;
+    }
+    if (i < n) store(k + n - W, exp_vec(argument(n - W)));
   }
 }
 
