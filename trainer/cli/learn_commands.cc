@@ -27,6 +27,12 @@ void add_learn_commands(CLI::App& app, int* /*status*/) {
   pretrain->add_option("--lr", o->learning_rate, "Adam learning rate")->capture_default_str();
   pretrain->add_option("--temperature", o->temperature, "InfoNCE temperature")->capture_default_str();
   pretrain->add_option("--max-offset", o->max_offset, "frames apart a positive pair may be")->capture_default_str();
+  pretrain->add_option("--shift", o->shift_pixels, "max random shift (pixels) of the augmentation")
+      ->capture_default_str();
+  pretrain->add_option("--same-video", o->same_video,
+                       "anchors per video in a batch, >= 2*max-offset+1 frames apart (hard negatives)")
+      ->capture_default_str();
+  pretrain->add_flag("--cosine", o->cosine, "cosine learning-rate decay to 0 (default: constant)");
   pretrain->add_option("--seed", o->seed, "seed")->capture_default_str();
   pretrain->add_option("--threads", o->threads, "intra-op threads")->capture_default_str();
   pretrain->add_option("--out", o->out, "backbone file to write (must not exist)")->required();

@@ -1,5 +1,6 @@
 #include "trainer/learn/pretrain.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -48,11 +49,56 @@ torch::Tensor info_nce(const torch::Tensor& z, double temperature) {
   return torch::nn::functional::cross_entropy(logits, target);
 }
 
+// A frame at most max_offset from t (clamped to the video), not t itself.
+long positive_of(long t, long length, int max_offset, Rng& rng) {
+  long u = t;
+  while (u == t) {
+    const long delta = static_cast<long>(rng.below(2 * max_offset + 1)) - max_offset;
+    u = std::clamp(t + delta, 0L, length - 1);
+  }
+  return u;
+}
+
+// A frame at least `gap` from every anchor drawn so far (after 64 tries: any frame).
+long anchor_apart(const std::vector<PairIndex>& group, long length, long gap, Rng& rng) {
+  long t = 0;
+  for (int attempt = 0; attempt < 64; ++attempt) {
+    t = static_cast<long>(rng.below(static_cast<std::uint64_t>(length)));
+    bool apart = true;
+    for (const PairIndex& p : group) apart = apart && std::abs(p.anchor - t) >= gap;
+    if (apart) break;
+  }
+  return t;
+}
+
 }  // namespace
+
+std::vector<PairIndex> sample_pairs(const std::vector<long>& lengths, int batch, int max_offset,
+                                    int same_video, Rng& rng) {
+  if (lengths.empty() || same_video < 1 || max_offset < 1)
+    throw std::invalid_argument("pretrain: need videos, same_video >= 1 and max_offset >= 1");
+  std::vector<PairIndex> pairs;
+  while (static_cast<int>(pairs.size()) < batch) {
+    const std::size_t v = rng.below(lengths.size());
+    std::vector<PairIndex> group;
+    for (int k = 0; k < same_video && static_cast<int>(pairs.size() + group.size()) < batch; ++k) {
+      const long t = anchor_apart(group, lengths[v], 2L * max_offset + 1, rng);
+      group.push_back({v, t, positive_of(t, lengths[v], max_offset, rng)});
+    }
+    pairs.insert(pairs.end(), group.begin(), group.end());
+  }
+  return pairs;
+}
+
+double learning_rate_at(double base, int step, int steps, bool cosine) {
+  if (!cosine || steps <= 0) return base;
+  return base * 0.5 * (1.0 + std::cos(M_PI * static_cast<double>(step) / steps));
+}
 
 PretrainResult pretrain(const PretrainOptions& o) {
   if (o.datasets.empty()) throw std::invalid_argument("pretrain: give at least one --data folder");
   if (o.steps < 1 || o.batch < 2) throw std::invalid_argument("pretrain: need steps >= 1, batch >= 2");
+  if (o.same_video < 1) throw std::invalid_argument("pretrain: need same_video >= 1");
   if (o.out.empty()) throw std::invalid_argument("pretrain: --out is required");
   if (fs::exists(o.out)) throw std::runtime_error(o.out.string() + ": already exists; nothing was written");
   torch::set_num_threads(o.threads);
@@ -82,21 +128,18 @@ PretrainResult pretrain(const PretrainOptions& o) {
   torch::optim::Adam optimizer(params, torch::optim::AdamOptions(o.learning_rate).weight_decay(1e-5));
   backbone->train();
 
+  std::vector<long> lengths;
+  for (const auto& v : videos) lengths.push_back(v.frames.size(0));
   Rng rng(o.seed);
   cli::Progress bar("pretrain", static_cast<std::size_t>(o.steps), "steps");
   for (int step = 0; step < o.steps; ++step) {
+    if (o.cosine)
+      static_cast<torch::optim::AdamOptions&>(optimizer.param_groups()[0].options())
+          .lr(learning_rate_at(o.learning_rate, step, o.steps, true));
     std::vector<torch::Tensor> first, second;
-    for (int i = 0; i < o.batch; ++i) {
-      const Video& v = videos[rng.below(videos.size())];
-      const long length = v.frames.size(0);
-      const long t = static_cast<long>(rng.below(static_cast<std::uint64_t>(length)));
-      long u = t;
-      while (u == t) {
-        const long delta = static_cast<long>(rng.below(2 * o.max_offset + 1)) - o.max_offset;
-        u = std::clamp(t + delta, 0L, length - 1);
-      }
-      first.push_back(v.frames[t]);
-      second.push_back(v.frames[u]);
+    for (const PairIndex& p : sample_pairs(lengths, o.batch, o.max_offset, o.same_video, rng)) {
+      first.push_back(videos[p.video].frames[p.anchor]);
+      second.push_back(videos[p.video].frames[p.positive]);
     }
     const torch::Tensor images =
         augment(torch::cat({torch::stack(first), torch::stack(second)}, 0), o.shift_pixels, gen);

@@ -6,10 +6,18 @@
 /// augmented (random shift, brightness/contrast jitter, pixel noise), are a positive pair; every
 /// other frame of the batch is a negative. A small projection head is trained with the backbone
 /// and discarded. Held-out episodes are never used.
+///
+/// Options beyond the original recipe (the defaults keep it bit for bit): `same_video` > 1 draws
+/// the anchors of a batch in groups of that many from one video, at least 2 * max_offset + 1
+/// frames apart, so every anchor also has hard negatives from its own video (frames at a larger
+/// time distance: the features must encode what changes within an episode, not only which
+/// episode it is); `cosine` decays the learning rate to 0 over the steps.
 #include <cstdint>
 #include <filesystem>
 #include <string>
 #include <vector>
+
+#include "shared/random/rng.h"
 
 namespace rapl::learn {
 
@@ -22,6 +30,8 @@ struct PretrainOptions {
   double temperature = 0.1;
   int max_offset = 3;        ///< frames apart a positive pair may be
   int shift_pixels = 8;      ///< random translation of the augmentation
+  int same_video = 1;        ///< anchors drawn per video (1: every pair from a fresh draw)
+  bool cosine = false;       ///< cosine learning-rate decay to 0 (false: constant)
   std::uint64_t seed = 0;
   int threads = 2;           ///< intra-op threads (results are deterministic per thread count)
   std::filesystem::path out;
@@ -32,6 +42,21 @@ struct PretrainResult {
   std::vector<double> loss;  ///< per step
   std::size_t frames = 0;    ///< unlabeled frames available
 };
+
+/// One positive pair: frames `anchor` and `positive` of video `video`.
+struct PairIndex {
+  std::size_t video = 0;
+  long anchor = 0, positive = 0;
+};
+
+/// The `batch` pairs of one step over videos of the given lengths (each > max_offset), drawn
+/// from `rng` in groups of `same_video` anchors per video (see PretrainOptions). With
+/// same_video = 1 the draws are those of the original recipe.
+std::vector<PairIndex> sample_pairs(const std::vector<long>& lengths, int batch, int max_offset,
+                                    int same_video, Rng& rng);
+
+/// Learning rate at `step` of `steps`: `base`, or with `cosine` base * (1 + cos(pi step/steps)) / 2.
+double learning_rate_at(double base, int step, int steps, bool cosine);
 
 /// Trains and writes the backbone to options.out. @throws std::exception with a clear message.
 PretrainResult pretrain(const PretrainOptions& options);

@@ -1,6 +1,8 @@
 // Backbones, the feature cache and self-supervised pre-training.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdlib>
 #include <fstream>
 #include <opencv2/imgproc.hpp>
 
@@ -161,6 +163,48 @@ TEST(Pretrain, DeterministicPerSeedAndLearns) {
   for (int i = 0; i < 10; ++i) head += a.loss[i] / 10, tail += a.loss[50 + i] / 10;
   EXPECT_LT(tail, head - 0.1) << "the contrastive loss goes down";
   EXPECT_THROW(pretrain(o), std::runtime_error) << "refuses to overwrite";
+}
+
+TEST(Pretrain, OneAnchorPerVideoKeepsTheOriginalDraws) {
+  const std::vector<long> lengths = {50, 45, 9};
+  Rng a(11), b(11);
+  const std::vector<PairIndex> pairs = sample_pairs(lengths, 64, 3, 1, a);
+  ASSERT_EQ(pairs.size(), 64u);
+  for (const PairIndex& p : pairs) {  // the loop of the original recipe
+    const std::size_t v = b.below(lengths.size());
+    const long t = static_cast<long>(b.below(static_cast<std::uint64_t>(lengths[v])));
+    long u = t;
+    while (u == t) u = std::clamp(t + static_cast<long>(b.below(7)) - 3, 0L, lengths[v] - 1);
+    EXPECT_EQ(p.video, v);
+    EXPECT_EQ(p.anchor, t);
+    EXPECT_EQ(p.positive, u);
+  }
+}
+
+TEST(Pretrain, SameVideoAnchorsAreHardNegativesFarApart) {
+  const std::vector<long> lengths = {50, 45, 40};
+  Rng rng(3);
+  for (int trial = 0; trial < 20; ++trial) {
+    const std::vector<PairIndex> pairs = sample_pairs(lengths, 30, 3, 4, rng);
+    ASSERT_EQ(pairs.size(), 30u) << "the last group is cut to the batch";
+    for (std::size_t g = 0; g < pairs.size(); g += 4) {
+      for (std::size_t i = g; i < std::min<std::size_t>(g + 4, pairs.size()); ++i) {
+        EXPECT_EQ(pairs[i].video, pairs[g].video) << "a group shares its video";
+        EXPECT_NE(pairs[i].positive, pairs[i].anchor);
+        EXPECT_LE(std::abs(pairs[i].positive - pairs[i].anchor), 3);
+        for (std::size_t j = g; j < i; ++j)
+          EXPECT_GE(std::abs(pairs[i].anchor - pairs[j].anchor), 7) << "anchors 2*max_offset+1 apart";
+      }
+    }
+  }
+  EXPECT_THROW(sample_pairs(lengths, 8, 3, 0, rng), std::invalid_argument);
+}
+
+TEST(Pretrain, CosineLearningRate) {
+  EXPECT_DOUBLE_EQ(learning_rate_at(1e-3, 700, 1000, false), 1e-3);
+  EXPECT_DOUBLE_EQ(learning_rate_at(1e-3, 0, 1000, true), 1e-3);
+  EXPECT_NEAR(learning_rate_at(1e-3, 500, 1000, true), 5e-4, 1e-12);
+  EXPECT_NEAR(learning_rate_at(1e-3, 999, 1000, true), 0.0, 1e-8);
 }
 
 }  // namespace
