@@ -1,12 +1,12 @@
 #pragma once
 // Internal: the vectorised Sinkhorn loops, written once with GCC/Clang vector extensions and
-// compiled per ISA. The including translation unit defines RAPL_OT_VECTOR_BYTES (16, 32 or 64)
-// and RAPL_OT_TABLE_NAME (a suffix), is compiled with the matching -m flags, and includes no
-// Eigen: everything here sits in an anonymous namespace, so each TU has its own copy.
-#include <algorithm>
+// compiled per ISA. The including translation unit defines RAPL_OT_VECTOR_BYTES (16, 32 or 64),
+// is compiled with the matching -m flags, and includes no Eigen: everything here sits in an
+// anonymous namespace, so each TU has its own copy. No inline function of a library header is
+// called either (std::min, std::numeric_limits, ...): unoptimised builds emit such functions as
+// weak symbols, and the linker could keep the copy compiled with AVX-512 for every caller.
 #include <cstdint>
 #include <cstring>
-#include <limits>
 
 #include "shared/ot/sinkhorn_kernels.h"
 
@@ -140,7 +140,7 @@ inline VecD exp_vec(VecD x_in) {
   std::memcpy(&s2, &b2, sizeof s2);
   VecD result = p * s1 * s2;
   result = x_in < lo ? VecD{} : result;
-  return x_in > hi ? splat<VecD>(std::numeric_limits<double>::infinity()) : result;
+  return x_in > hi ? splat<VecD>(__builtin_huge_val()) : result;
 }
 
 // exp(x) for floats, within ~2 ulp: the same reduction, Taylor degree 7 (truncation 5e-9).
@@ -176,7 +176,7 @@ inline VecF exp_vec(VecF x_in) {
   std::memcpy(&s2, &b2, sizeof s2);
   VecF result = p * s1 * s2;
   result = x_in < lo ? VecF{} : result;
-  return x_in > hi ? splat<VecF>(std::numeric_limits<float>::infinity()) : result;
+  return x_in > hi ? splat<VecF>(__builtin_huge_valf()) : result;
 }
 
 template <class Scalar>
@@ -263,9 +263,9 @@ void matvec(const Scalar* kernel, std::ptrdiff_t ld, std::ptrdiff_t n, std::ptrd
   }
   const std::ptrdiff_t vectors = (n + W - 1) / W;
   for (std::ptrdiff_t first = 0; first < vectors; first += 8) {
-    const int count = static_cast<int>(std::min<std::ptrdiff_t>(8, vectors - first));
+    const int count = static_cast<int>(vectors - first < 8 ? vectors - first : 8);
     std::ptrdiff_t starts[8];
-    for (int k = 0; k < count; ++k) starts[k] = std::min((first + k) * W, n - W);
+    for (int k = 0; k < count; ++k) starts[k] = (first + k) * W < n - W ? (first + k) * W : n - W;
     switch (count) {
       case 8: matvec_rows<Scalar, 8>(kernel, ld, m, v, starts, out); break;
       case 7: matvec_rows<Scalar, 7>(kernel, ld, m, v, starts, out); break;
@@ -419,7 +419,7 @@ inline bool positive_finite(const Scalar* x, std::ptrdiff_t n) {
   using V = typename VecOf<Scalar>::type;
   using B = typename VecOf<Scalar>::bits;
   constexpr std::ptrdiff_t W = kLanes<Scalar>;
-  constexpr Scalar kMax = std::numeric_limits<Scalar>::max();
+  constexpr Scalar kMax = sizeof(Scalar) == sizeof(double) ? Scalar(__DBL_MAX__) : Scalar(__FLT_MAX__);
   B ok = B{} - 1;
   std::ptrdiff_t i = 0;
   for (; i + W <= n; i += W) {
