@@ -4,9 +4,10 @@
 set(_nn_sources kernels.cc kernels_reference.cc encoder.cc)
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
   list(APPEND _nn_sources kernels_avx2.cc kernels_avx512_vnni.cc)
-  set_source_files_properties(kernels_avx2.cc PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma")
-  set_source_files_properties(kernels_avx512_vnni.cc PROPERTIES
-    COMPILE_OPTIONS "-mavx2;-mavx512f;-mavx512bw;-mavx512vl;-mavx512vnni;-Wno-maybe-uninitialized")
+  # The ISA is set by `#pragma GCC target` after each file's includes, not by -m flags: library
+  # headers then stay baseline code, so no weak copy of one of their inline functions carries
+  # AVX2/AVX-512 instructions into other translation units (unoptimised builds emit such copies).
+  set_source_files_properties(kernels_avx512_vnni.cc PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized")
   # (GCC 12 warns about _mm512_undefined_* inside its own avx512fintrin.h: a known false positive.)
 elseif(CMAKE_SYSTEM_PROCESSOR MATCHES "aarch64|arm64")
   list(APPEND _nn_sources kernels_neon.cc)

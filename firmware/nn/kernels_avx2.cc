@@ -1,4 +1,4 @@
-// AVX2 kernels (compiled with -mavx2; selected at run time only if the CPU has AVX2).
+// AVX2 kernels (built for AVX2 + FMA by the #pragma GCC target below; selected at run time only if the CPU has AVX2).
 // Conv: the input is re-encoded once per call into a zero-padded buffer of int16 (x - zp_in),
 // read as int32 pairs of channels; weights are packed as [8-channel block][tap][channel pair]
 // [8][2] int16; _mm256_madd_epi16 of a broadcast pair with 8 weight pairs gives exact int32
@@ -15,6 +15,11 @@
 #include "firmware/nn/reference/add.h"
 #include "firmware/nn/reference/avg_pool.h"
 #include "firmware/nn/reference/max_pool.h"
+
+// AVX2 for the code below only: the headers above are compiled for the baseline ISA, so an
+// unoptimised build's weak copies of their inline functions (shared with other TUs) stay
+// baseline code. <immintrin.h> declares the intrinsics with their own target attributes.
+#pragma GCC target("avx2,fma")
 
 namespace rapl::nn::detail {
 namespace {

@@ -1,4 +1,4 @@
-// AVX-512 VNNI kernels (compiled with -mavx512f -mavx512bw -mavx512vl -mavx512vnni; selected at
+// AVX-512 VNNI kernels (built for AVX-512 F/BW/VL/VNNI by the #pragma GCC target below; selected at
 // run time only if the CPU has all four). Conv: the input is re-encoded into a padded buffer of
 // u8 = x + 128 (real pixels) and 128 + zp_in (padding, i.e. x = zp_in, contributing zero), four
 // channels per int32; weights are packed as [16-channel block][tap][channel quad][16][4] int8.
@@ -15,6 +15,9 @@
 
 #include "firmware/nn/kernels.h"
 #include "firmware/nn/kernels_x86_internal.h"
+
+// AVX-512 for the code below only (see kernels_avx2.cc): the headers above stay baseline code.
+#pragma GCC target("avx2,avx512f,avx512bw,avx512vl,avx512vnni")
 
 namespace rapl::nn::detail {
 namespace {
