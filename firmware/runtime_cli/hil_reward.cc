@@ -17,9 +17,6 @@ namespace {
 
 using Json = nlohmann::ordered_json;
 
-// JSON number, or null for a non-finite value.
-Json number(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
-
 // "0.532" or "undefined (a sequence is constant ...)".
 std::string rho_text(const stats::Correlation& c) {
   if (c.status != stats::StatsStatus::kOk) return std::string("undefined (") + stats::stats_status_message(c.status) + ")";
@@ -94,22 +91,9 @@ void HilRewardRun::on_frame(const frames::CapturedFrame& f) {
 void HilRewardRun::print_frame(const frames::CapturedFrame& f, const reward::FrameReward& r) {
   const bool ok = r.status == reward::FrameStatus::kOk;
   if (args_.json) {
-    Json j;
-    j["type"] = "frame";
-    j["episode"] = f.episode;
-    j["frame"] = f.index;
-    j["t_s"] = number(f.timestamp_s);
-    j["status"] = reward::to_string(r.status);
-    if (ok) {
-      j["index"] = r.frame_index;
-      j["reward"] = number(r.reward);
-      j["ot_reward"] = number(r.ot_reward);
-      j["closest_demo"] = r.closest_demo;
-    } else {
-      j["reason"] = reward::describe(r.status);
-    }
-    j["gt_reward"] = number(f.gt_reward);
-    j["latency_us"] = number(r.latency.total_us);
+    Json j = frame_json(f, r, /*with_episode=*/true);
+    j["gt_reward"] = json_number(f.gt_reward);
+    j["latency_us"] = json_number(r.latency.total_us);
     std::printf("%s\n", j.dump().c_str());
   } else if (ok) {
     std::printf("%4lld %6lld %8.3f %6d %10.5f %10.5f %5d %10.5f %8.1f  ok\n", static_cast<long long>(f.episode),
@@ -157,10 +141,10 @@ void HilRewardRun::print_episode(const EpisodeRun& e, const frames::CameraEpisod
     j["frames_rewarded"] = n;
     j["frames_refused"] = e.refused;
     j["closest_demo"] = demo;
-    j["total_cost"] = demo >= 0 ? number(p_.total_cost(demo)) : Json(nullptr);
-    j["mean_reward"] = n > 0 ? number(mean) : Json(nullptr);
-    j["spearman_final"] = has_gt ? number(rho_final.value) : Json(nullptr);
-    j["spearman_online"] = has_gt ? number(rho_online.value) : Json(nullptr);
+    j["total_cost"] = demo >= 0 ? json_number(p_.total_cost(demo)) : Json(nullptr);
+    j["mean_reward"] = n > 0 ? json_number(mean) : Json(nullptr);
+    j["spearman_final"] = has_gt ? json_number(rho_final.value) : Json(nullptr);
+    j["spearman_online"] = has_gt ? json_number(rho_online.value) : Json(nullptr);
     j["frames_rendered"] = counted ? Json(cam->frames_rendered) : Json(nullptr);
     j["dropped_at_camera"] = counted ? Json(dropped_camera) : Json(nullptr);
     j["dropped_in_queue"] = counted ? Json(dropped_queue) : Json(nullptr);
@@ -220,7 +204,7 @@ void HilRewardRun::print_summary(bool source_failed) {
     j["frames_refused"] = refused_;
     j["dropped_at_camera"] = dropped_camera;
     j["dropped_in_queue"] = src_.dropped_in_queue();
-    j["mean_spearman_final"] = number(mean_rho);
+    j["mean_spearman_final"] = json_number(mean_rho);
     j["camera_ended"] = src_.ended();
     j["memory_bytes"] = {{"peak_rss", mem.peak_rss_bytes}, {"rss", mem.rss_bytes}, {"pipeline_init", p_.allocated_bytes()}};
     j["source_error"] = source_failed ? Json(src_.error()) : Json(nullptr);

@@ -39,9 +39,6 @@ int run_hil(const RewardArgs& args) {
   return run_hil_reward(h);
 }
 
-// JSON number, or null for a non-finite value.
-nlohmann::ordered_json number(double v) { return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(nullptr); }
-
 int run_reward(const RewardArgs& args) {
   artifact::Artifact a;
   if (!load_artifact(args.pipeline.artifact_path, &a)) return kExitLoadError;
@@ -66,21 +63,11 @@ int run_reward(const RewardArgs& args) {
     const bool ok = r.status == reward::FrameStatus::kOk;
     refused += !ok;
     if (args.json) {
-      nlohmann::ordered_json j;
-      j["type"] = "frame";
-      j["frame"] = f.index;
-      j["t_s"] = number(f.timestamp_s);
-      j["status"] = reward::to_string(r.status);
+      nlohmann::ordered_json j = frame_json(f, r, /*with_episode=*/false);
       if (ok) {
-        j["index"] = r.frame_index;
-        j["reward"] = number(r.reward);
-        j["ot_reward"] = number(r.ot_reward);
-        j["closest_demo"] = r.closest_demo;
-        j["total_cost"] = number(r.total_cost);
+        j["total_cost"] = json_number(r.total_cost);
         j["iterations"] = r.iterations;
         j["converged"] = r.converged;
-      } else {
-        j["reason"] = reward::describe(r.status);
       }
       j["latency_us"] = {{"preprocess", r.latency.preprocess_us},
                          {"encode", r.latency.encode_us},
@@ -136,14 +123,14 @@ int run_reward(const RewardArgs& args) {
     j["frames_rewarded"] = n;
     j["frames_refused"] = refused;
     j["closest_demo"] = demo;
-    j["total_cost"] = demo >= 0 ? number(p.total_cost(demo)) : nlohmann::ordered_json(nullptr);
-    j["mean_reward"] = n > 0 ? number(mean) : nlohmann::ordered_json(nullptr);
+    j["total_cost"] = demo >= 0 ? json_number(p.total_cost(demo)) : nlohmann::ordered_json(nullptr);
+    j["mean_reward"] = n > 0 ? json_number(mean) : nlohmann::ordered_json(nullptr);
     j["episode_rewards"] = nlohmann::ordered_json::array();
-    for (double v : final_rewards) j["episode_rewards"].push_back(number(v));
+    for (double v : final_rewards) j["episode_rewards"].push_back(json_number(v));
     j["episode_ot_rewards"] = nlohmann::ordered_json::array();
-    for (float v : final_ot) j["episode_ot_rewards"].push_back(number(v));
+    for (float v : final_ot) j["episode_ot_rewards"].push_back(json_number(v));
     j["offline_closest_demo"] = offline_demo;
-    j["offline_max_abs_diff"] = number(offline_diff);
+    j["offline_max_abs_diff"] = json_number(offline_diff);
     const MemoryUsage mem = memory_usage();
     j["memory_bytes"] = {{"peak_rss", mem.peak_rss_bytes}, {"rss", mem.rss_bytes}, {"pipeline_init", p.allocated_bytes()}};
     j["source_error"] = source_failed ? nlohmann::ordered_json(src->error()) : nlohmann::ordered_json(nullptr);

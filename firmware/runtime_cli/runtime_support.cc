@@ -1,6 +1,7 @@
 #include "firmware/runtime_cli/runtime_support.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -79,6 +80,29 @@ std::unique_ptr<frames::FrameSource> open_source(const SourceArgs& args) {
   }
   if (!src) std::fprintf(stderr, "rapl-runtime: %s\n", err.c_str());
   return src;
+}
+
+nlohmann::ordered_json json_number(double v) {
+  return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(nullptr);
+}
+
+nlohmann::ordered_json frame_json(const frames::CapturedFrame& f, const reward::FrameReward& r,
+                                  bool with_episode) {
+  nlohmann::ordered_json j;
+  j["type"] = "frame";
+  if (with_episode) j["episode"] = f.episode;
+  j["frame"] = f.index;
+  j["t_s"] = json_number(f.timestamp_s);
+  j["status"] = reward::to_string(r.status);
+  if (r.status == reward::FrameStatus::kOk) {
+    j["index"] = r.frame_index;
+    j["reward"] = json_number(r.reward);
+    j["ot_reward"] = json_number(r.ot_reward);
+    j["closest_demo"] = r.closest_demo;
+  } else {
+    j["reason"] = reward::describe(r.status);
+  }
+  return j;
 }
 
 double percentile(std::vector<double> v, double p) {

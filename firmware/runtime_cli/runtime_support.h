@@ -4,6 +4,7 @@
 /// the reader's message on failure), opening the frame source named by the options, latency
 /// percentiles and the process's memory from /proc/self/status.
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
 #include <memory>
 #include <optional>
@@ -43,6 +44,15 @@ struct SourceArgs {
 };
 /// @return nullptr after printing the error.
 std::unique_ptr<frames::FrameSource> open_source(const SourceArgs& args);
+
+/// A JSON number, or null for a non-finite value.
+nlohmann::ordered_json json_number(double v);
+
+/// The JSON line of one frame that `reward` (video, images, camera, HIL camera) prints:
+/// type, [episode,] frame, t_s, status, then index, reward, ot_reward, closest_demo for a
+/// rewarded frame or the reason it was refused. Callers append their own fields.
+nlohmann::ordered_json frame_json(const frames::CapturedFrame& f, const reward::FrameReward& r,
+                                  bool with_episode);
 
 /// p in [0, 1] of the values (sorted copy; nearest rank). 0 for an empty input.
 double percentile(std::vector<double> v, double p);
