@@ -19,6 +19,19 @@ constexpr double kTravelSpeed = 0.50;   // m/s, tool speed in the air
 constexpr double kDescendSpeed = 0.30;  // m/s
 constexpr double kPushSpeed = 0.30;     // m/s, tool speed while pushing
 constexpr double kClearance = 0.025;    // m, gap between tool and object before a push
+constexpr double kPushDepth = 0.03;     // m, how far into the object the push waypoint lies
+
+// How a robot pushes. The iiwa stands 0.3 m further back and its tool lags its set-point more:
+// with the Panda's numbers it moves an object about 1.5 cm per step and runs out of the 45
+// frames, so its waypoint lies deeper in the object and its set-point moves faster.
+struct PushPace {
+  double speed;  // m/s, tool speed while pushing
+  double depth;  // m, waypoint depth into the object
+};
+PushPace push_pace(Robot robot) {
+  if (robot == Robot::kIiwa) return {0.50, 0.07};
+  return {kPushSpeed, kPushDepth};
+}
 
 // One step of a script: push an object towards a (moving) goal point, lift the tool, or visit a
 // waypoint in the air.
@@ -59,8 +72,8 @@ struct Waypoint {
 class Script {
  public:
   Script(Task task, Robot robot, std::vector<Skill> skills, const BehaviourParams& params)
-      : task_(task), tool_(tool_geometry(robot)), skills_(std::move(skills)), params_(params),
-        noise_(Rng(params.seed).fork(1)) {}
+      : task_(task), tool_(tool_geometry(robot)), pace_(push_pace(robot)),
+        skills_(std::move(skills)), params_(params), noise_(Rng(params.seed).fork(1)) {}
 
   /// The waypoint of step t, or nothing when the policy holds still (gave up).
   std::optional<Waypoint> target(const Snapshot& s, int t) {
@@ -133,7 +146,7 @@ class Script {
       // Low behind the object and off the line: slide sideways at pushing height; otherwise
       // lift first and travel in the air.
       const bool low_behind = tool[2] < push_z + 0.02 && along < -extent && lateral < 0.5 * extent;
-      if (low_behind) return Waypoint{pre, kPushSpeed, std::array<double, 2>{ux, uy}};
+      if (low_behind) return Waypoint{pre, pace_.speed, std::array<double, 2>{ux, uy}};
       if (tool[2] < travel_z - 0.03 && norm2(pre[0] - tool[0], pre[1] - tool[1]) > 0.02)
         return Waypoint{Vec3{tool[0], tool[1], travel_z}, kTravelSpeed};  // up first
       if (norm2(pre[0] - tool[0], pre[1] - tool[1]) > 0.015)
@@ -145,13 +158,14 @@ class Script {
       if (tool[2] > push_z + 0.012) return Waypoint{pre, kDescendSpeed, std::array<double, 2>{ux, uy}};
       phase_ = Phase::kPush;
     }
-    // Aim a little into the object along the line through its centre.
-    const Vec3 into{p[0] - ux * (extent - 0.03), p[1] - uy * (extent - 0.03), push_z};
-    return Waypoint{into, kPushSpeed, std::array<double, 2>{ux, uy}};
+    // Aim into the object (the pace's depth past the contact) along the line through its centre.
+    const Vec3 into{p[0] - ux * (extent - pace_.depth), p[1] - uy * (extent - pace_.depth), push_z};
+    return Waypoint{into, pace_.speed, std::array<double, 2>{ux, uy}};
   }
 
   Task task_;
   ToolGeometry tool_;
+  PushPace pace_;
   std::vector<Skill> skills_;
   BehaviourParams params_;
   Rng noise_;
@@ -166,7 +180,7 @@ double sign_away(double y) { return y >= 0 ? -1.0 : 1.0; }
 double clamp_lane(double y) { return std::clamp(y, -0.35, 0.35); }
 
 // Scripts. Object 0 is red / target 1 (further from the goal), 1 is green / target 2.
-std::vector<Skill> script(Task task, const std::string& tag, const BehaviourParams& b,
+std::vector<Skill> script(Task task, Robot robot, const std::string& tag, const BehaviourParams& b,
                           const Snapshot& s0, Rng& rng) {
   const std::string base = tag.size() > 8 && tag.ends_with("-partial") ? tag.substr(0, tag.size() - 8) : tag;
   const double off = b.offset_m;
@@ -189,13 +203,16 @@ std::vector<Skill> script(Task task, const std::string& tag, const BehaviourPara
     // 1. Object 0 against the back of object 1; in clutter 2 cm short of touching it (the
     //    flat targets are easily knocked sideways on arrival).
     const double gap = behind + (task == Task::kClutter ? 0.02 : 0.0);
+    // Close enough to push on: the iiwa's faster pushes end less precisely, and chasing the
+    // last centimetre sends its tool round the object again.
+    const double meet = robot == Robot::kIiwa ? 0.03 : 0.02;
     k.push_back(push(0,
                      [gap, off](const Snapshot& s) {
                        return Point2{s.objects_W[1][0] + gap, s.objects_W[1][1] + off};
                      },
-                     [gap, off](const Snapshot& s) {
+                     [gap, off, meet](const Snapshot& s) {
                        return norm2(s.objects_W[0][0] - s.objects_W[1][0] - gap,
-                                    s.objects_W[0][1] - s.objects_W[1][1] - off) < 0.02;
+                                    s.objects_W[0][1] - s.objects_W[1][1] - off) < meet;
                      }));
     // 2. Both to the goal, pushing object 0 in object 1's lane.
     // The lane follows object 1 so that object 0 keeps pushing it.
@@ -346,7 +363,7 @@ Episode simulate_episode(Task task, Robot robot, const BehaviourParams& behaviou
   ep.behaviour = behaviour;
   Snapshot s = world.snapshot();
   Rng script_rng = rng.fork(2);
-  Script plan(task, robot, script(task, behaviour.tag, behaviour, s, script_rng), behaviour);
+  Script plan(task, robot, script(task, robot, behaviour.tag, behaviour, s, script_rng), behaviour);
   // The commanded configuration and its tool point: the waypoint moves the set-point at the
   // waypoint's speed, and the IK works from the set-point (so actuator lag does not slow it).
   JointVector q_cmd = init.q_rad;

@@ -33,21 +33,12 @@ TEST_P(ArmBehaviourOutcome, ReachesItsIntendedOutcome) {
   EXPECT_GE(ok, 8) << c.tag << " on " << robot_name(c.robot);
 }
 
-// Below the bar today (measured successes of 10 in docs/arm-world.md), all on the iiwa, which
-// pushes more slowly from 0.3 m further back and runs out of the 45 frames: left out until the
-// scripts are tuned for it, not hidden.
-bool known_short(Task task, Robot robot, const std::string& tag) {
-  if (robot != Robot::kIiwa) return false;
-  if (task == Task::kGroup) return tag == "one-at-a-time-partial";
-  return tag == "together" || tag == "one-at-a-time-disturb" || tag == "one-at-a-time-partial";
-}
-
 std::vector<Case> all_cases() {
   std::vector<Case> cases;
   for (Task task : {Task::kGroup, Task::kClutter})
     for (Robot robot : {Robot::kPanda, Robot::kIiwa})
       for (const std::string& tag : behaviour_tags(task))
-        if (!known_short(task, robot, tag)) cases.push_back({task, robot, tag});
+        cases.push_back({task, robot, tag});
   return cases;
 }
 
