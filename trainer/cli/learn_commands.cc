@@ -67,7 +67,7 @@ void add_learn_commands(CLI::App& app, int* /*status*/) {
   });
 
   struct TrainArgs {
-    fs::path data, prefs, backbone, out;
+    fs::path data, prefs, backbone, out, demos;
     learn::RaplTrainOptions options;
     bool quiet = false;
   };
@@ -81,11 +81,16 @@ void add_learn_commands(CLI::App& app, int* /*status*/) {
   rapl_cmd->add_option("--out", t->out, "model file to write (must not exist)")->required();
   rapl_cmd->add_option("--dim", t->options.embedding_dim, "embedding dimension")->capture_default_str();
   rapl_cmd->add_option("--epsilon", t->options.epsilon, "Sinkhorn entropic regularisation")->capture_default_str();
+  rapl_cmd->add_option("--loss-epsilon", t->options.loss_epsilon, "epsilon of the training loss (0: --epsilon)")->capture_default_str();
   rapl_cmd->add_option("--lr", t->options.learning_rate, "Adam learning rate")->capture_default_str();
   rapl_cmd->add_option("--batch", t->options.batch, "triplets per step")->capture_default_str();
   rapl_cmd->add_option("--epochs", t->options.epochs, "epochs")->capture_default_str();
   rapl_cmd->add_option("--val", t->options.validation_fraction, "validation fraction")->capture_default_str();
   rapl_cmd->add_option("--anchor", t->options.anchor_weight, "pull towards the PCA initialisation")->capture_default_str();
+  rapl_cmd->add_option("--demos", t->demos, "expert demos (needed by --demo-weight > 0)");
+  rapl_cmd->add_option("--demo-weight", t->options.demo_weight,
+                       "weight of the demo-anchored term: the triplets' orderings with the closest demo as anchor")
+      ->capture_default_str();
   rapl_cmd->add_option("--seed", t->options.seed, "seed")->capture_default_str();
   rapl_cmd->add_flag("-q,--quiet", t->quiet, "no progress line");
   rapl_cmd->callback([t] {
@@ -96,7 +101,14 @@ void add_learn_commands(CLI::App& app, int* /*status*/) {
     const auto triplets = prefs::read_preferences(t->prefs);
     prefs::check_against(triplets, features.manifest, t->prefs);
     learn::RaplTrainHistory h;
-    learn::RaplModel model = learn::train_rapl(features, triplets, t->options, &h);
+    if (t->options.demo_weight > 0 && t->demos.empty())
+      throw std::runtime_error("--demo-weight " + std::to_string(t->options.demo_weight) + " needs --demos");
+    std::vector<torch::Tensor> demo_features;
+    if (!t->demos.empty()) {
+      const auto demos = learn::dataset_features(t->demos, *backbone, !t->quiet);
+      for (const auto& e : demos.episodes) demo_features.push_back(e.features);
+    }
+    learn::RaplModel model = learn::train_rapl(features, triplets, t->options, &h, demo_features);
     model.backbone_file = t->backbone.string();
     learn::save_model(model, t->out);
     std::printf("wrote %s: %zu training / %zu validation triplets, best epoch %d, "
@@ -161,11 +173,14 @@ void add_learn_commands(CLI::App& app, int* /*status*/) {
   eval->add_option("--seeds", e->seeds, "seeds per count")->capture_default_str();
   eval->add_option("--seed", e->seed, "base seed")->capture_default_str();
   eval->add_option("--epsilon", e->rapl.epsilon, "Sinkhorn epsilon of RAPL and the OT baselines")->capture_default_str();
+  eval->add_option("--loss-epsilon", e->rapl.loss_epsilon, "epsilon of RAPL's training loss (0: --epsilon)")->capture_default_str();
   eval->add_option("--dim", e->rapl.embedding_dim, "RAPL embedding dimension")->capture_default_str();
   eval->add_option("--epochs", e->rapl.epochs, "RAPL epochs")->capture_default_str();
   eval->add_option("--rlhf-epochs", e->rlhf.epochs, "RLHF epochs")->capture_default_str();
   eval->add_option("--lr", e->rapl.learning_rate, "RAPL Adam learning rate")->capture_default_str();
   eval->add_option("--anchor", e->rapl.anchor_weight, "RAPL L2 pull of the head towards its PCA start")->capture_default_str();
+  eval->add_option("--demo-weight", e->rapl.demo_weight, "RAPL demo-anchored term weight (rapl train rapl --demo-weight)")
+      ->capture_default_str();
   eval->add_option("--out", *report_dir, "report folder to write (must not exist)")->required();
   eval->add_flag("-q,--quiet", *equiet, "no progress lines");
   eval->callback([e, report_dir, equiet] {

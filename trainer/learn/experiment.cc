@@ -167,6 +167,12 @@ ExperimentResult run_experiment(const ExperimentOptions& o) {
   result.eval_set = eval_dir.string();
   std::vector<torch::Tensor> demo_feats;
   for (const auto& e : demos.episodes) demo_feats.push_back(e.features);
+  // RAPL's demo-anchored term uses the training embodiment's demos (the videos it ranks).
+  std::vector<torch::Tensor> train_demo_feats = demo_feats;
+  if (o.rapl.demo_weight > 0 && eval_demo_dir != o.demos) {
+    train_demo_feats.clear();
+    for (const auto& e : dataset_features(o.demos, *backbone, o.progress).episodes) train_demo_feats.push_back(e.features);
+  }
   result.videos = pick_report_videos(eval.manifest, heldout, gt);
   const auto add_curves = [&](const std::string& method, int triplets, const RewardFn& fn) {
     for (auto& v : result.videos) v.curves.push_back({method, triplets, fn(v.id, eval.at(v.id).features)});
@@ -240,7 +246,7 @@ ExperimentResult run_experiment(const ExperimentOptions& o) {
       RaplTrainOptions ro = o.rapl;
       ro.seed = seed;
       ro.progress = false;
-      const RaplModel m = train_rapl(train, subset, ro, nullptr);
+      const RaplModel m = train_rapl(train, subset, ro, nullptr, train_demo_feats);
       const RewardFn rapl_reward = [&](const std::string&, const torch::Tensor& x) {
         return to_vector(ot_reward(m, x, demo_feats, nullptr)); };
       rapl_scores.push_back(score_method("rapl", rapl_reward, eval, heldout, gt, heldout_triplets));
@@ -284,6 +290,8 @@ void write_experiment_report(const ExperimentResult& r, const ExperimentOptions&
   j["seeds"] = o.seeds;
   j["epsilon"] = o.rapl.epsilon;
   j["embedding_dim"] = o.rapl.embedding_dim;
+  j["rapl_loss_epsilon"] = o.rapl.loss_epsilon > 0 ? o.rapl.loss_epsilon : o.rapl.epsilon;
+  j["rapl_demo_weight"] = o.rapl.demo_weight;
   j["rows"] = nlohmann::ordered_json::array();
   for (const auto& row : r.rows) {
     nlohmann::ordered_json x;
@@ -418,7 +426,10 @@ void write_experiment_report(const ExperimentResult& r, const ExperimentOptions&
   std::ofstream md(tmp / "report.md");
   md << "# RAPL evaluation\n\nTrained on `" << r.train_set << "`, scored on " << r.heldout_videos
      << " held-out videos of `" << r.eval_set << "`; " << o.seeds << " seeds; eps = " << o.rapl.epsilon
-     << ", embedding " << o.rapl.embedding_dim << "-d.\n\n"
+     << ", embedding " << o.rapl.embedding_dim << "-d";
+  if (o.rapl.loss_epsilon > 0 && o.rapl.loss_epsilon != o.rapl.epsilon) md << "; RAPL's loss at eps = " << o.rapl.loss_epsilon;
+  if (o.rapl.demo_weight > 0) md << "; RAPL's demo-anchored term weighted " << o.rapl.demo_weight;
+  md << ".\n\n"
      << "| method | triplets | Spearman rho (mean +- std over seeds) | Kendall tau (returns) | held-out triplet accuracy |\n"
      << "| --- | --- | --- | --- | --- |\n";
   char line[256];

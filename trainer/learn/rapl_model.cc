@@ -1,6 +1,7 @@
 #include "trainer/learn/rapl_model.h"
 
 #include <cmath>
+#include <map>
 #include <sstream>
 #include <stdexcept>
 
@@ -45,6 +46,37 @@ std::pair<torch::Tensor, torch::Tensor> distances(const RaplModel& m, const Data
   const TorchOtResult r = entropic_ot(m.embed(a.x), m.embed(o.x), m.ot, a.len, o.len);
   const long n = static_cast<long>(ts.size());
   return {r.total_cost.narrow(0, 0, n), r.total_cost.narrow(0, n, n)};
+}
+
+// Distance of each video to its closest demo, min_e d(e, x) (the gradient flows through the
+// argmin, as the reward uses that demo). Pair (video i, demo j) sits at i * demos + j.
+torch::Tensor closest_demo_distance(const RaplModel& m, const Batch& demos,
+                                    const std::vector<const torch::Tensor*>& videos) {
+  const long nd = demos.x.size(0), nv = static_cast<long>(videos.size());
+  const Batch v = stack(videos);
+  const TorchOtResult r = entropic_ot(m.embed(v.x).repeat_interleave(nd, 0), m.embed(demos.x).repeat({nv, 1, 1}),
+                                      m.ot, v.len.repeat_interleave(nd), demos.len.repeat({nv}));
+  return std::get<0>(r.total_cost.view({nv, nd}).min(1));
+}
+
+// The demo-anchored term: every ordering a triplet implies (anchor > closer > farther) with the
+// closest demo as the anchor. Mean of softplus(D(better) - D(worse)) over the 3 pairs per triplet.
+torch::Tensor demo_loss(const RaplModel& m, const DatasetFeatures& f, const Batch& demos,
+                        const std::vector<prefs::Triplet>& ts) {
+  std::map<std::string, long> index;
+  std::vector<const torch::Tensor*> videos;
+  for (const auto& t : ts)
+    for (const auto* id : {&t.anchor, &t.closer, &t.farther})
+      if (index.emplace(*id, static_cast<long>(videos.size())).second) videos.push_back(&f.at(*id).features);
+  std::vector<long> better, worse;
+  for (const auto& t : ts) {
+    const long a = index.at(t.anchor), c = index.at(t.closer), w = index.at(t.farther);
+    better.insert(better.end(), {a, a, c});
+    worse.insert(worse.end(), {c, w, w});
+  }
+  const torch::Tensor d = closest_demo_distance(m, demos, videos);
+  const torch::Tensor b = torch::tensor(better), k = torch::tensor(worse);
+  return torch::nn::functional::softplus(d.index_select(0, b) - d.index_select(0, k)).mean();
 }
 
 // -log P(closer > farther | anchor) with P = e^{-d_c} / (e^{-d_c} + e^{-d_f}).
@@ -155,8 +187,20 @@ RaplModel pretrained_ot_model(const DatasetFeatures& f, const TorchOtParams& ot)
 }
 
 RaplModel train_rapl(const DatasetFeatures& f, const std::vector<prefs::Triplet>& triplets,
-                     const RaplTrainOptions& o, RaplTrainHistory* history) {
+                     const RaplTrainOptions& o, RaplTrainHistory* history,
+                     const std::vector<torch::Tensor>& demo_features) {
   check_ids(f, triplets);
+  if (o.demo_weight < 0 || !std::isfinite(o.demo_weight))
+    throw std::invalid_argument("demo weight must be finite and >= 0");
+  if (o.loss_epsilon < 0 || !std::isfinite(o.loss_epsilon))
+    throw std::invalid_argument("loss epsilon must be finite and >= 0 (0: the reward epsilon)");
+  if (o.demo_weight > 0 && demo_features.empty())
+    throw std::invalid_argument("the demo-anchored term (demo weight > 0) needs the expert demos");
+  for (std::size_t i = 0; i < demo_features.size(); ++i)
+    if (demo_features[i].dim() != 2 || demo_features[i].size(1) != f.dim ||
+        !torch::isfinite(demo_features[i]).all().item<bool>())
+      throw std::invalid_argument("expert demo " + std::to_string(i + 1) + ": features must be finite, T x " +
+                                  std::to_string(f.dim));
   if (triplets.size() < 2) throw std::runtime_error("need at least 2 triplets to train");
   if (o.embedding_dim < 1 || o.embedding_dim > f.dim)
     throw std::invalid_argument("embedding dim must be in [1, feature dim " + std::to_string(f.dim) + "]");
@@ -173,7 +217,8 @@ RaplModel train_rapl(const DatasetFeatures& f, const std::vector<prefs::Triplet>
   RaplModel m;
   m.backbone_topology = f.topology;
   m.backbone_digest = f.digest;
-  m.ot = {o.epsilon, o.ot_iterations, 1e-6};
+  // The loss's OT may be sharper than the reward's (loss_epsilon); the model keeps the reward's.
+  m.ot = {o.loss_epsilon > 0 ? o.loss_epsilon : o.epsilon, o.ot_iterations, 1e-6};
   // Standardise with the frames of the episodes the training triplets show.
   std::set<std::string> seen;
   for (const auto& t : train) seen.insert({t.anchor, t.closer, t.farther});
@@ -190,6 +235,20 @@ RaplModel train_rapl(const DatasetFeatures& f, const std::vector<prefs::Triplet>
     m.bias = -m.weight.matmul(z.mean(0));
   }
   const torch::Tensor w0 = m.weight.clone(), b0 = m.bias.clone();
+  Batch demos;
+  if (o.demo_weight > 0) {
+    std::vector<const torch::Tensor*> d;
+    for (const auto& x : demo_features) d.push_back(&x);
+    demos = stack(d);
+  }
+  // The objective: the paper's Bradley-Terry term, plus the demo-anchored one when weighted.
+  const auto objective = [&](const std::vector<prefs::Triplet>& ts, torch::Tensor* d_closer, torch::Tensor* d_farther) {
+    auto [dc, df] = distances(m, f, ts);
+    torch::Tensor loss = bt_loss(dc, df);
+    if (o.demo_weight > 0) loss = loss + o.demo_weight * demo_loss(m, f, demos, ts);
+    if (d_closer) *d_closer = dc, *d_farther = df;
+    return loss;
+  };
   m.weight.set_requires_grad(true);
   m.bias.set_requires_grad(true);
   torch::optim::Adam opt({m.weight, m.bias}, torch::optim::AdamOptions(o.learning_rate));
@@ -207,8 +266,7 @@ RaplModel train_rapl(const DatasetFeatures& f, const std::vector<prefs::Triplet>
     for (std::size_t s = 0; s < train.size(); s += static_cast<std::size_t>(o.batch), ++steps) {
       const std::vector<prefs::Triplet> batch(train.begin() + static_cast<long>(s),
                                               train.begin() + static_cast<long>(std::min(train.size(), s + o.batch)));
-      const auto [dc, df] = distances(m, f, batch);
-      torch::Tensor loss = bt_loss(dc, df);
+      torch::Tensor loss = objective(batch, nullptr, nullptr);
       const double value = loss.item<double>();
       if (!std::isfinite(value))
         throw std::runtime_error("training diverged: loss is " + std::to_string(value) + " at epoch " +
@@ -220,8 +278,8 @@ RaplModel train_rapl(const DatasetFeatures& f, const std::vector<prefs::Triplet>
       sum += value;
     }
     torch::NoGradGuard no_grad;
-    const auto [vc, vf] = distances(m, f, val);
-    const double val_loss = bt_loss(vc, vf).item<double>();
+    torch::Tensor vc, vf;
+    const double val_loss = objective(val, &vc, &vf).item<double>();
     h.train_loss.push_back(sum / static_cast<double>(steps));
     h.val_loss.push_back(val_loss);
     h.val_accuracy.push_back((vc < vf).to(torch::kDouble).mean().item<double>());
@@ -236,8 +294,18 @@ RaplModel train_rapl(const DatasetFeatures& f, const std::vector<prefs::Triplet>
   if (o.progress) bar.finish();
   m.weight = best_w;
   m.bias = best_b;
+  m.ot.epsilon = o.epsilon;
   if (history) *history = h;
   return m;
+}
+
+torch::Tensor demo_anchored_loss(const RaplModel& m, const DatasetFeatures& f, const std::vector<torch::Tensor>& demos,
+                                 const std::vector<prefs::Triplet>& ts) {
+  check_ids(f, ts);
+  if (demos.empty()) throw std::invalid_argument("demo_anchored_loss: no demos");
+  std::vector<const torch::Tensor*> d;
+  for (const auto& x : demos) d.push_back(&x);
+  return demo_loss(m, f, stack(d), ts);
 }
 
 double triplet_accuracy(const RaplModel& m, const DatasetFeatures& f, const std::vector<prefs::Triplet>& ts) {

@@ -44,12 +44,21 @@ struct RaplTrainOptions {
   /// 1.0, the research code's gamma = 1/eps = 1: validation triplets cannot tell 0.1 to 3 apart
   /// (docs/reward-learning.md), while per-frame rewards need a plan that is not sharp.
   double epsilon = 1.0;
+  /// The ε of the training loss's OT distances (0: `epsilon`). The model keeps `epsilon` for
+  /// its reward.
+  double loss_epsilon = 0.0;
   int ot_iterations = 100;
   double learning_rate = 1e-3;
   int batch = 10;              ///< triplets per step
   int epochs = 100;
   double validation_fraction = 0.2;
   double anchor_weight = 1e-2; ///< L2 pull of the head towards its PCA initialisation
+  /// Weight of the demo-anchored term (0: the paper's loss alone). Every triplet a > c > f
+  /// implies the orderings a > c, a > f, c > f; with the expert demos as the user's preferred
+  /// videos, the user ranks (demo, better, worse) the same way, so the term asks the OT distance
+  /// to the closest demo (the quantity the reward uses) to follow each implied pair:
+  /// softplus(min_e d(e, better) - min_e d(e, worse)). No labels beyond the triplets.
+  double demo_weight = 0.0;
   std::uint64_t seed = 0;
   bool progress = true;
 };
@@ -60,10 +69,20 @@ struct RaplTrainHistory {
   std::size_t train_triplets = 0, val_triplets = 0;
 };
 
-/// Trains the head on cached features. @throws std::runtime_error when the loss becomes
-/// non-finite (naming the epoch and step) or when triplets name unknown episodes.
+/// Trains the head on cached features. `demos` (backbone features of the expert demos) is needed
+/// when options.demo_weight > 0. @throws std::runtime_error when the loss becomes non-finite
+/// (naming the epoch and step) or when triplets name unknown episodes; std::invalid_argument
+/// when demo_weight > 0 without demos.
 RaplModel train_rapl(const DatasetFeatures& features, const std::vector<prefs::Triplet>& triplets,
-                     const RaplTrainOptions& options, RaplTrainHistory* history);
+                     const RaplTrainOptions& options, RaplTrainHistory* history,
+                     const std::vector<torch::Tensor>& demos = {});
+
+/// The demo-anchored term of the loss (RaplTrainOptions::demo_weight) for these triplets: mean
+/// over the three orderings each implies of softplus(D(better) - D(worse)), with D(x) the OT
+/// distance of x to its closest demo.
+torch::Tensor demo_anchored_loss(const RaplModel& model, const DatasetFeatures& features,
+                                 const std::vector<torch::Tensor>& demos,
+                                 const std::vector<prefs::Triplet>& triplets);
 
 /// The untrained baseline: standardised backbone features, identity head.
 RaplModel pretrained_ot_model(const DatasetFeatures& features, const TorchOtParams& ot);

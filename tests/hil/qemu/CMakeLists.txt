@@ -12,8 +12,11 @@ rapl_add_cli_test(NAME hil_qemu_scenarios
 set_tests_properties(hil_qemu_scenarios PROPERTIES RUN_SERIAL TRUE)
 # qemu: the kernel's vivid V4L2 test driver read by rapl-runtime's camera source (OpenCV CAP_V4L2):
 # 30 frames rewarded in order, the device named, /dev/video9 refused naming it. About 45 s.
-rapl_add_cli_test(NAME hil_qemu_camera
-  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_qemu_camera.sh ${PROJECT_SOURCE_DIR}/hil/qemu/run ${PROJECT_BINARY_DIR}
-          $<TARGET_FILE:make_runtime_test_files> ${CMAKE_CURRENT_BINARY_DIR}/qemu-camera-results
-  LABELS qemu TIMEOUT 300)
-set_tests_properties(hil_qemu_camera PROPERTIES RUN_SERIAL TRUE)
+# Needs the firmware's test files (left out when RAPL_EXCLUDE_DIRS drops firmware).
+if(TARGET make_runtime_test_files)
+  rapl_add_cli_test(NAME hil_qemu_camera
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_qemu_camera.sh ${PROJECT_SOURCE_DIR}/hil/qemu/run ${PROJECT_BINARY_DIR}
+            $<TARGET_FILE:make_runtime_test_files> ${CMAKE_CURRENT_BINARY_DIR}/qemu-camera-results
+    LABELS qemu TIMEOUT 300)
+  set_tests_properties(hil_qemu_camera PROPERTIES RUN_SERIAL TRUE)
+endif()

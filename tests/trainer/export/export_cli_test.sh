@@ -28,6 +28,11 @@ expect_ok "record" "$RAPL" sim record -q --task avoid --episodes 24 --heldout 4 
 expect_ok "record experts" "$RAPL" sim record -q --task avoid --episodes 3 --expert --length 20 --seed 6 --out "$E"
 expect_ok "prefs" "$RAPL" prefs simulate --data "$D" --triplets 20 --seed 1 --out "$WORK/p.jsonl"
 expect_ok "train" "$RAPL" train rapl -q --data "$D" --prefs "$WORK/p.jsonl" --backbone "$BACKBONE" --epochs 3 --out "$M"
+expect_ok "train with the demo-anchored term" "$RAPL" train rapl -q --data "$D" --prefs "$WORK/p.jsonl" \
+  --backbone "$BACKBONE" --epochs 2 --demos "$E" --demo-weight 1 --loss-epsilon 0.3 --out "$WORK/anchored.pt"
+expect_fail "demo weight without demos" "--demo-weight 1.000000 needs --demos" \
+  "$RAPL" train rapl -q --data "$D" --prefs "$WORK/p.jsonl" --backbone "$BACKBONE" --demo-weight 1 --out "$WORK/no.pt"
+[ ! -e "$WORK/no.pt" ] && pass "refused training wrote no model" || fail "refused training wrote $WORK/no.pt"
 expect_ok "export" "$RAPL" export -q --model "$M" --demos "$E" --calib-data "$D" --calib-frames 64 --out "$A"
 out=$("$RAPL" inspect "$A")
 [[ "$out" == *"3 demos, dim 32, 60 frames"* ]] && pass "inspect shows the reference set" || fail "inspect: $out"

@@ -72,23 +72,44 @@ TEST(RaplTrain, SeparatesHeldOutTriplets) {
   EXPECT_LT(h.val_loss[h.best_epoch], h.val_loss[0]);
 }
 
-TEST(RaplTrain, DeterministicPerSeed) {
-  const DatasetFeatures f = synthetic(30, 5);
-  const auto ts = triplets(f, 40, false, 6);
+// Three epochs of a 4-d head, seed 7: enough to tell two trainings apart.
+RaplTrainOptions short_run() {
   RaplTrainOptions o;
   o.embedding_dim = 4;
   o.epochs = 3;
   o.seed = 7;
   o.progress = false;
+  return o;
+}
+
+TEST(RaplTrain, DeterministicPerSeed) {
+  const DatasetFeatures f = synthetic(30, 5);
+  const auto ts = triplets(f, 40, false, 6);
+  RaplTrainOptions o = short_run();
   const RaplModel a = train_rapl(f, ts, o, nullptr), b = train_rapl(f, ts, o, nullptr);
   EXPECT_TRUE(torch::equal(a.weight, b.weight));
   o.seed = 8;
   EXPECT_FALSE(torch::equal(a.weight, train_rapl(f, ts, o, nullptr).weight));
 }
 
-TEST(RaplTrain, LossOfAHandComputedTriplet) {
-  // One triplet, identity head on 2-d features: with eps small the OT distances are exact
-  // assignments, so loss = softplus(d_c - d_f) is known in closed form.
+TEST(RaplTrain, LossEpsilonTrainsSharperAndKeepsTheRewardEpsilon) {
+  const DatasetFeatures f = synthetic(30, 5);
+  const auto ts = triplets(f, 40, false, 6);
+  RaplTrainOptions o = short_run();
+  const RaplModel same = train_rapl(f, ts, o, nullptr);
+  o.loss_epsilon = o.epsilon;  // explicit and equal: the same training
+  EXPECT_TRUE(torch::equal(same.weight, train_rapl(f, ts, o, nullptr).weight));
+  o.loss_epsilon = 0.1;
+  const RaplModel sharp = train_rapl(f, ts, o, nullptr);
+  EXPECT_EQ(sharp.ot.epsilon, o.epsilon);  // the reward's
+  EXPECT_FALSE(torch::equal(same.weight, sharp.weight));
+  o.loss_epsilon = -1;
+  EXPECT_THROW(train_rapl(f, ts, o, nullptr), std::invalid_argument);
+}
+
+// Three 2-frame episodes of 2-d features: anchor "a" with frames at 0 and 90 degrees, closer "c"
+// at 0 and 45, farther "x" at 180 and 270.
+DatasetFeatures three_episodes() {
   DatasetFeatures f;
   f.topology = "synthetic";
   f.dim = 2;
@@ -98,16 +119,27 @@ TEST(RaplTrain, LossOfAHandComputedTriplet) {
     e.gt_return = 0;
     f.manifest.episodes.push_back(e);
   }
-  // anchor frames at 0 and 90 degrees; closer at 0 and 45; farther at 180 and 270.
   f.episodes.push_back({"a", torch::tensor({{1.0, 0.0}, {0.0, 1.0}})});
   f.episodes.push_back({"c", torch::tensor({{1.0, 0.0}, {1.0, 1.0}})});
   f.episodes.push_back({"x", torch::tensor({{-1.0, 0.0}, {0.0, -1.0}})});
+  return f;
+}
+
+// Identity head, no standardisation, eps small enough that OT distances are exact assignments.
+RaplModel identity_model() {
   RaplModel m;
   m.mean = torch::zeros({2});
   m.inv_std = torch::ones({2});
   m.weight = torch::eye(2);
   m.bias = torch::zeros({2});
   m.ot = {1e-3, 5000, 1e-12};
+  return m;
+}
+
+TEST(RaplTrain, LossOfAHandComputedTriplet) {
+  // One triplet, identity head: loss = softplus(d_c - d_f) is known in closed form.
+  const DatasetFeatures f = three_episodes();
+  const RaplModel m = identity_model();
   // d(a, c): assignment 0->0, 90->45: (0 + (1 - cos 45deg)) / 2.
   // d(a, x): assignment 0->270, 90->180: (1 + 1) / 2 = 1 (the identity pairing would cost 2).
   const double dc = (1 - std::sqrt(0.5)) / 2, dx = 1.0;
@@ -119,6 +151,90 @@ TEST(RaplTrain, LossOfAHandComputedTriplet) {
   const auto r2 = entropic_ot(m.embed(f.at("a").features).unsqueeze(0), m.embed(f.at("x").features).unsqueeze(0), m.ot);
   const double loss = std::log1p(std::exp(r1.total_cost.item<double>() - r2.total_cost.item<double>()));
   EXPECT_NEAR(loss, expected, 1e-3);
+}
+
+TEST(RaplTrain, DemoAnchoredLossOfHandComputedTriplet) {
+  // Same geometry as above, plus two demos: e1 = the anchor's frames, e2 = two frames at 225
+  // degrees. With eps small every distance is an exact assignment:
+  //   D(a) = d(e1, a) = 0; D(c) = d(e1, c) = (1 - cos 45) / 2 (d(e2, c) = (1.707 + 2) / 2);
+  //   D(x) = d(e2, x) = 1 - cos 45 (d(e1, x) = 1): the minimum over demos picks e2.
+  const DatasetFeatures f = three_episodes();
+  const std::vector<torch::Tensor> demos = {torch::tensor({{1.0, 0.0}, {0.0, 1.0}}),
+                                            torch::tensor({{-1.0, -1.0}, {-1.0, -1.0}})};
+  const RaplModel m = identity_model();
+  const double c45 = std::sqrt(0.5), da = 0, dc = (1 - c45) / 2, dx = 1 - c45;
+  const auto sp = [](double z) { return std::log1p(std::exp(z)); };
+  const double expected = (sp(da - dc) + sp(da - dx) + sp(dc - dx)) / 3;
+  EXPECT_NEAR(demo_anchored_loss(m, f, demos, {{"a", "c", "x", "", "", ""}}).item<double>(), expected, 1e-3);
+  // The order of the triplet matters: ranking x above c flips the last pair.
+  const double flipped = (sp(da - dx) + sp(da - dc) + sp(dx - dc)) / 3;
+  EXPECT_NEAR(demo_anchored_loss(m, f, demos, {{"a", "x", "c", "", "", ""}}).item<double>(), flipped, 1e-3);
+  EXPECT_THROW(demo_anchored_loss(m, f, {}, {{"a", "c", "x", "", "", ""}}), std::invalid_argument);
+}
+
+TEST(RaplTrain, DemoAnchoredTermOrdersVideosByTheirClosestDemo) {
+  // Demos are top-quality episodes. Training with the demo-anchored term must make the distance
+  // to the closest demo rank held-out episodes by return better than the PCA start does; with
+  // weight 0 the demos change nothing (the paper's loss, bit for bit).
+  const DatasetFeatures f = synthetic(80, 11);
+  std::vector<torch::Tensor> demos;
+  {
+    DatasetFeatures top = synthetic(40, 12);
+    for (std::size_t i = 0; i < top.episodes.size(); ++i)
+      if (top.manifest.episodes[i].gt_return > 0.9) demos.push_back(top.episodes[i].features);
+  }
+  ASSERT_GE(demos.size(), 2u);
+  RaplTrainOptions o;
+  o.embedding_dim = 2;
+  o.epochs = 20;
+  o.seed = 3;
+  o.progress = false;
+  const auto ts = triplets(f, 60, false, 4);
+  const RaplModel plain = train_rapl(f, ts, o, nullptr);
+  EXPECT_TRUE(torch::equal(plain.weight, train_rapl(f, ts, o, nullptr, demos).weight));
+  o.learning_rate = 0;  // the PCA start, unchanged
+  const RaplModel start = train_rapl(f, ts, o, nullptr);
+  o.learning_rate = RaplTrainOptions{}.learning_rate;
+  o.demo_weight = 1.0;
+  const RaplModel anchored = train_rapl(f, ts, o, nullptr, demos);
+  // Kendall-style pair agreement of -D(x) with the return over held-out episodes.
+  const auto agreement = [&](const RaplModel& m) {
+    std::vector<std::pair<double, double>> v;  // (return, -D)
+    torch::NoGradGuard no_grad;
+    for (std::size_t i = 0; i < f.episodes.size(); ++i) {
+      if (f.manifest.episodes[i].split != "heldout") continue;
+      double best = 1e300;
+      for (const auto& d : demos) {
+        const auto r = entropic_ot(m.embed(f.episodes[i].features).unsqueeze(0), m.embed(d).unsqueeze(0), m.ot);
+        best = std::min(best, r.total_cost.item<double>());
+      }
+      v.push_back({f.manifest.episodes[i].gt_return, -best});
+    }
+    int agree = 0, pairs = 0;
+    for (std::size_t i = 0; i < v.size(); ++i)
+      for (std::size_t j = i + 1; j < v.size(); ++j, ++pairs)
+        agree += (v[i].first - v[j].first) * (v[i].second - v[j].second) > 0;
+    return static_cast<double>(agree) / pairs;
+  };
+  const double before = agreement(start), after = agreement(anchored);
+  EXPECT_GT(after, before + 0.05) << "PCA start: " << before << ", after: " << after;
+  // The term is what moved it: on held-out triplets the anchored model's demo-anchored loss is
+  // below the paper's loss alone.
+  {
+    const auto held = triplets(f, 100, true, 5);
+    torch::NoGradGuard no_grad;
+    const double with_term = demo_anchored_loss(anchored, f, demos, held).item<double>();
+    const double without = demo_anchored_loss(plain, f, demos, held).item<double>();
+    EXPECT_LT(with_term, without) << "held-out demo-anchored loss, plain training: " << without;
+  }
+  // Bad input: a weight without demos, demos of another width, NaN in a demo.
+  EXPECT_THROW(train_rapl(f, ts, o, nullptr), std::invalid_argument);
+  EXPECT_THROW(train_rapl(f, ts, o, nullptr, {torch::zeros({12, 3})}), std::invalid_argument);
+  torch::Tensor nan_demo = demos[0].clone();
+  nan_demo[2][1] = std::nan("");
+  EXPECT_THROW(train_rapl(f, ts, o, nullptr, {nan_demo}), std::invalid_argument);
+  o.demo_weight = -1;
+  EXPECT_THROW(train_rapl(f, ts, o, nullptr, demos), std::invalid_argument);
 }
 
 TEST(RaplTrain, BadInputIsRefused) {
