@@ -93,4 +93,10 @@ std::vector<Range> RangeObserver::ranges(CalibrationMethod method, double percen
   return out;
 }
 
+void RangeObserver::observe_frame(const graph::FloatExecutor& ex) {
+  for (std::uint32_t id = 0; id < ex.graph().tensors.size(); ++id)
+    if (id != ex.graph().input) observe(id, ex.tensor(id));
+  next_frame();
+}
+
 }  // namespace rapl::exporting

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "shared/random/rng.h"
+#include "trainer/graph/float_executor.h"
 #include "trainer/graph/float_graph.h"
 
 namespace rapl::exporting {
@@ -41,6 +42,9 @@ class RangeObserver {
   void observe(std::uint32_t id, std::span<const float> values);
   std::uint64_t frames() const { return frames_; }
   void next_frame() { ++frames_; }
+  /// Records every tensor but the input of the frame `executor` has just run (an executor of
+  /// this observer's graph), then moves to the next frame.
+  void observe_frame(const graph::FloatExecutor& executor);
   /// Ranges of every tensor by `method`. The input tensor's range comes from preprocessing and
   /// max-pool outputs take their input's. @throws std::runtime_error if nothing was observed.
   std::vector<Range> ranges(CalibrationMethod method, double percentile) const;

@@ -100,10 +100,7 @@ ExportReport export_artifact(const ExportOptions& o) {
   double graph_min_cos = 1.0;
   for (std::size_t f = 0; f < frames.size(); ++f) {
     ex.run(graph::preprocess_frame(ex.graph(), frames[f]));
-    for (std::uint32_t id = 0; id < ex.graph().tensors.size(); ++id) {
-      if (id != ex.graph().input) observer.observe(id, ex.tensor(id));
-    }
-    observer.next_frame();
+    observer.observe_frame(ex);
     const std::vector<float> want = to_floats(torch_emb[static_cast<long>(f)]);
     graph_min_cos = std::min(graph_min_cos, cosine_similarity(ex.output(), want));
     if (o.progress && (f + 1) % 32 == 0) {

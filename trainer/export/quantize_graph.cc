@@ -101,9 +101,7 @@ artifact::EncoderGraph calibrate_and_quantize(const graph::FloatGraph& g, const 
   RangeObserver obs(ex.graph(), seed);
   for (const std::vector<float>& x : inputs) {
     ex.run(x);
-    for (std::uint32_t id = 0; id < ex.graph().tensors.size(); ++id)
-      if (id != ex.graph().input) obs.observe(id, ex.tensor(id));
-    obs.next_frame();
+    obs.observe_frame(ex);
   }
   return quantize_graph(ex.graph(), obs.ranges(method, percentile));
 }
