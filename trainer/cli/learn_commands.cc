@@ -87,6 +87,9 @@ void add_learn_commands(CLI::App& app, int* /*status*/) {
   rapl_cmd->add_option("--epochs", t->options.epochs, "epochs")->capture_default_str();
   rapl_cmd->add_option("--val", t->options.validation_fraction, "validation fraction")->capture_default_str();
   rapl_cmd->add_option("--anchor", t->options.anchor_weight, "pull towards the PCA initialisation")->capture_default_str();
+  rapl_cmd->add_option("--frame-weight", t->options.frame_weight,
+                       "weight of the term keeping each video's frame-to-frame costs at the PCA start's")
+      ->capture_default_str();
   rapl_cmd->add_option("--demos", t->demos, "expert demos (needed by --demo-weight > 0)");
   rapl_cmd->add_option("--demo-weight", t->options.demo_weight,
                        "weight of the demo-anchored term: the triplets' orderings with the closest demo as anchor")
@@ -179,6 +182,8 @@ void add_learn_commands(CLI::App& app, int* /*status*/) {
   eval->add_option("--rlhf-epochs", e->rlhf.epochs, "RLHF epochs")->capture_default_str();
   eval->add_option("--lr", e->rapl.learning_rate, "RAPL Adam learning rate")->capture_default_str();
   eval->add_option("--anchor", e->rapl.anchor_weight, "RAPL L2 pull of the head towards its PCA start")->capture_default_str();
+  eval->add_option("--frame-weight", e->rapl.frame_weight, "RAPL frame term weight (rapl train rapl --frame-weight)")
+      ->capture_default_str();
   eval->add_option("--demo-weight", e->rapl.demo_weight, "RAPL demo-anchored term weight (rapl train rapl --demo-weight)")
       ->capture_default_str();
   eval->add_option("--out", *report_dir, "report folder to write (must not exist)")->required();

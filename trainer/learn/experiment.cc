@@ -292,6 +292,7 @@ void write_experiment_report(const ExperimentResult& r, const ExperimentOptions&
   j["embedding_dim"] = o.rapl.embedding_dim;
   j["rapl_loss_epsilon"] = o.rapl.loss_epsilon > 0 ? o.rapl.loss_epsilon : o.rapl.epsilon;
   j["rapl_demo_weight"] = o.rapl.demo_weight;
+  j["rapl_frame_weight"] = o.rapl.frame_weight;
   j["rows"] = nlohmann::ordered_json::array();
   for (const auto& row : r.rows) {
     nlohmann::ordered_json x;
@@ -429,6 +430,7 @@ void write_experiment_report(const ExperimentResult& r, const ExperimentOptions&
      << ", embedding " << o.rapl.embedding_dim << "-d";
   if (o.rapl.loss_epsilon > 0 && o.rapl.loss_epsilon != o.rapl.epsilon) md << "; RAPL's loss at eps = " << o.rapl.loss_epsilon;
   if (o.rapl.demo_weight > 0) md << "; RAPL's demo-anchored term weighted " << o.rapl.demo_weight;
+  if (o.rapl.frame_weight > 0) md << "; RAPL's frame term weighted " << o.rapl.frame_weight;
   md << ".\n\n"
      << "| method | triplets | Spearman rho (mean +- std over seeds) | Kendall tau (returns) | held-out triplet accuracy |\n"
      << "| --- | --- | --- | --- | --- |\n";

@@ -192,6 +192,8 @@ RaplModel train_rapl(const DatasetFeatures& f, const std::vector<prefs::Triplet>
   check_ids(f, triplets);
   if (o.demo_weight < 0 || !std::isfinite(o.demo_weight))
     throw std::invalid_argument("demo weight must be finite and >= 0");
+  if (o.frame_weight < 0 || !std::isfinite(o.frame_weight))
+    throw std::invalid_argument("frame weight must be finite and >= 0");
   if (o.loss_epsilon < 0 || !std::isfinite(o.loss_epsilon))
     throw std::invalid_argument("loss epsilon must be finite and >= 0 (0: the reward epsilon)");
   if (o.demo_weight > 0 && demo_features.empty())
@@ -246,6 +248,23 @@ RaplModel train_rapl(const DatasetFeatures& f, const std::vector<prefs::Triplet>
     auto [dc, df] = distances(m, f, ts);
     torch::Tensor loss = bt_loss(dc, df);
     if (o.demo_weight > 0) loss = loss + o.demo_weight * demo_loss(m, f, demos, ts);
+    if (o.frame_weight > 0) {
+      std::set<std::string> ids;
+      for (const auto& t : ts) ids.insert({t.anchor, t.closer, t.farther});
+      torch::Tensor sum = torch::zeros({});
+      for (const auto& id : ids) {
+        const torch::Tensor z = (f.at(id).features - m.mean) * m.inv_std;
+        const torch::Tensor e = torch::nn::functional::linear(z, m.weight, m.bias);
+        torch::Tensor c0;
+        {
+          torch::NoGradGuard ng;
+          const torch::Tensor e0 = torch::nn::functional::linear(z, w0, b0);
+          c0 = cosine_cost(e0, e0);
+        }
+        sum = sum + (cosine_cost(e, e) - c0).pow(2).mean();
+      }
+      loss = loss + o.frame_weight * sum / static_cast<double>(ids.size());
+    }
     if (d_closer) *d_closer = dc, *d_farther = df;
     return loss;
   };

@@ -59,6 +59,10 @@ struct RaplTrainOptions {
   /// to the closest demo (the quantity the reward uses) to follow each implied pair:
   /// softplus(min_e d(e, better) - min_e d(e, worse)). No labels beyond the triplets.
   double demo_weight = 0.0;
+  /// Weight of a term keeping each training video's frame-to-frame cost matrix at its PCA-start
+  /// value (0: off): the triplets move videos apart, this keeps the frames within a video arranged
+  /// as the backbone had them (docs/reward-learning.md has the measurements).
+  double frame_weight = 0.0;
   std::uint64_t seed = 0;
   bool progress = true;
 };

@@ -107,6 +107,40 @@ TEST(RaplTrain, LossEpsilonTrainsSharperAndKeepsTheRewardEpsilon) {
   EXPECT_THROW(train_rapl(f, ts, o, nullptr), std::invalid_argument);
 }
 
+TEST(RaplTrain, FrameTermKeepsEachVideosOwnGeometry) {
+  // The frame term pulls every training video's frame-to-frame cost matrix towards its value
+  // under the PCA start: with it the matrices move less than without, and held-out triplets are
+  // still separated; weight 0 is the paper's loss bit for bit.
+  const DatasetFeatures f = synthetic(60, 21);
+  const auto ts = triplets(f, 80, false, 22);
+  RaplTrainOptions o = short_run();
+  o.epochs = 15;
+  o.learning_rate = 1e-2;
+  const RaplModel plain = train_rapl(f, ts, o, nullptr);
+  o.frame_weight = 0;
+  EXPECT_TRUE(torch::equal(plain.weight, train_rapl(f, ts, o, nullptr).weight));
+  o.frame_weight = 1;
+  const RaplModel kept = train_rapl(f, ts, o, nullptr);
+  RaplTrainOptions start_o = short_run();
+  start_o.learning_rate = 0;
+  const RaplModel start = train_rapl(f, ts, start_o, nullptr);
+  const auto drift = [&](const RaplModel& m) {
+    torch::NoGradGuard no_grad;
+    double sum = 0;
+    for (const auto& e : f.episodes) {
+      const torch::Tensor a = m.embed(e.features), b = start.embed(e.features);
+      sum += (cosine_cost(a, a) - cosine_cost(b, b)).pow(2).mean().item<double>();
+    }
+    return sum / static_cast<double>(f.episodes.size());
+  };
+  EXPECT_LT(drift(kept), 0.5 * drift(plain)) << "without the term: " << drift(plain);
+  const auto held = triplets(f, 200, true, 23);
+  EXPECT_GT(triplet_accuracy(kept, f, held), triplet_accuracy(start, f, held) + 0.05)
+      << "plain: " << triplet_accuracy(plain, f, held);
+  o.frame_weight = -1;
+  EXPECT_THROW(train_rapl(f, ts, o, nullptr), std::invalid_argument);
+}
+
 // Three 2-frame episodes of 2-d features: anchor "a" with frames at 0 and 90 degrees, closer "c"
 // at 0 and 45, farther "x" at 180 and 270.
 DatasetFeatures three_episodes() {
