@@ -98,14 +98,14 @@ void add_learn_commands(CLI::App& app, int* /*status*/) {
   rapl_cmd->add_flag("-q,--quiet", t->quiet, "no progress line");
   rapl_cmd->callback([t] {
     if (fs::exists(t->out)) throw std::runtime_error(t->out.string() + ": already exists; nothing was written");
+    if (t->options.demo_weight > 0 && t->demos.empty())
+      throw std::runtime_error("--demo-weight " + std::to_string(t->options.demo_weight) + " needs --demos");
     t->options.progress = !t->quiet;
     auto backbone = graph::load_backbone_any(t->backbone);
     const auto features = learn::dataset_features(t->data, *backbone, !t->quiet);
     const auto triplets = prefs::read_preferences(t->prefs);
     prefs::check_against(triplets, features.manifest, t->prefs);
     learn::RaplTrainHistory h;
-    if (t->options.demo_weight > 0 && t->demos.empty())
-      throw std::runtime_error("--demo-weight " + std::to_string(t->options.demo_weight) + " needs --demos");
     std::vector<torch::Tensor> demo_features;
     if (!t->demos.empty()) {
       const auto demos = learn::dataset_features(t->demos, *backbone, !t->quiet);

@@ -30,6 +30,12 @@ Batch stack(const std::vector<const torch::Tensor*>& seqs) {
   return b;
 }
 
+Batch stack(const std::vector<torch::Tensor>& seqs) {
+  std::vector<const torch::Tensor*> p;
+  for (const auto& x : seqs) p.push_back(&x);
+  return stack(p);
+}
+
 // Distances d(anchor, closer) and d(anchor, farther) for a batch of triplets (embedded).
 std::pair<torch::Tensor, torch::Tensor> distances(const RaplModel& m, const DatasetFeatures& f,
                                                   const std::vector<prefs::Triplet>& ts) {
@@ -237,11 +243,21 @@ RaplModel train_rapl(const DatasetFeatures& f, const std::vector<prefs::Triplet>
     m.bias = -m.weight.matmul(z.mean(0));
   }
   const torch::Tensor w0 = m.weight.clone(), b0 = m.bias.clone();
-  Batch demos;
-  if (o.demo_weight > 0) {
-    std::vector<const torch::Tensor*> d;
-    for (const auto& x : demo_features) d.push_back(&x);
-    demos = stack(d);
+  const Batch demos = o.demo_weight > 0 ? stack(demo_features) : Batch{};
+  // The frame term's targets, the start head's frame-to-frame costs, fixed for the whole run.
+  std::map<std::string, torch::Tensor> start_costs;
+  if (o.frame_weight > 0) {
+    torch::NoGradGuard no_grad;
+    const auto add = [&](const std::vector<prefs::Triplet>& ts) {
+      for (const auto& t : ts)
+        for (const auto* id : {&t.anchor, &t.closer, &t.farther})
+          if (!start_costs.count(*id)) {
+            const torch::Tensor e0 = m.embed(f.at(*id).features);  // the start head
+            start_costs.emplace(*id, cosine_cost(e0, e0));
+          }
+    };
+    add(train);
+    add(val);
   }
   // The objective: the paper's Bradley-Terry term, plus the demo-anchored one when weighted.
   const auto objective = [&](const std::vector<prefs::Triplet>& ts, torch::Tensor* d_closer, torch::Tensor* d_farther) {
@@ -253,15 +269,8 @@ RaplModel train_rapl(const DatasetFeatures& f, const std::vector<prefs::Triplet>
       for (const auto& t : ts) ids.insert({t.anchor, t.closer, t.farther});
       torch::Tensor sum = torch::zeros({});
       for (const auto& id : ids) {
-        const torch::Tensor z = (f.at(id).features - m.mean) * m.inv_std;
-        const torch::Tensor e = torch::nn::functional::linear(z, m.weight, m.bias);
-        torch::Tensor c0;
-        {
-          torch::NoGradGuard ng;
-          const torch::Tensor e0 = torch::nn::functional::linear(z, w0, b0);
-          c0 = cosine_cost(e0, e0);
-        }
-        sum = sum + (cosine_cost(e, e) - c0).pow(2).mean();
+        const torch::Tensor e = m.embed(f.at(id).features);
+        sum = sum + (cosine_cost(e, e) - start_costs.at(id)).pow(2).mean();
       }
       loss = loss + o.frame_weight * sum / static_cast<double>(ids.size());
     }
@@ -322,9 +331,7 @@ torch::Tensor demo_anchored_loss(const RaplModel& m, const DatasetFeatures& f, c
                                  const std::vector<prefs::Triplet>& ts) {
   check_ids(f, ts);
   if (demos.empty()) throw std::invalid_argument("demo_anchored_loss: no demos");
-  std::vector<const torch::Tensor*> d;
-  for (const auto& x : demos) d.push_back(&x);
-  return demo_loss(m, f, stack(d), ts);
+  return demo_loss(m, f, stack(demos), ts);
 }
 
 double triplet_accuracy(const RaplModel& m, const DatasetFeatures& f, const std::vector<prefs::Triplet>& ts) {
