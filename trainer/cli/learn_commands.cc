@@ -90,6 +90,11 @@ void add_learn_commands(CLI::App& app, int* /*status*/) {
   rapl_cmd->add_option("--frame-weight", t->options.frame_weight,
                        "weight of the term keeping each video's frame-to-frame costs at the PCA start's")
       ->capture_default_str();
+  rapl_cmd->add_option("--time-weight", t->options.time_weight,
+                       "weight of the time-contrastive term: each frame's neighbours in its own video are its positives")
+      ->capture_default_str();
+  rapl_cmd->add_option("--time-window", t->options.time_window, "frames either side that count as neighbours")
+      ->capture_default_str();
   rapl_cmd->add_option("--demos", t->demos, "expert demos (needed by --demo-weight > 0)");
   rapl_cmd->add_option("--demo-weight", t->options.demo_weight,
                        "weight of the demo-anchored term: the triplets' orderings with the closest demo as anchor")
@@ -183,6 +188,10 @@ void add_learn_commands(CLI::App& app, int* /*status*/) {
   eval->add_option("--lr", e->rapl.learning_rate, "RAPL Adam learning rate")->capture_default_str();
   eval->add_option("--anchor", e->rapl.anchor_weight, "RAPL L2 pull of the head towards its PCA start")->capture_default_str();
   eval->add_option("--frame-weight", e->rapl.frame_weight, "RAPL frame term weight (rapl train rapl --frame-weight)")
+      ->capture_default_str();
+  eval->add_option("--time-weight", e->rapl.time_weight, "RAPL time-contrastive term weight (rapl train rapl --time-weight)")
+      ->capture_default_str();
+  eval->add_option("--time-window", e->rapl.time_window, "RAPL time-contrastive window (rapl train rapl --time-window)")
       ->capture_default_str();
   eval->add_option("--demo-weight", e->rapl.demo_weight, "RAPL demo-anchored term weight (rapl train rapl --demo-weight)")
       ->capture_default_str();

@@ -293,6 +293,8 @@ void write_experiment_report(const ExperimentResult& r, const ExperimentOptions&
   j["rapl_loss_epsilon"] = o.rapl.loss_epsilon > 0 ? o.rapl.loss_epsilon : o.rapl.epsilon;
   j["rapl_demo_weight"] = o.rapl.demo_weight;
   j["rapl_frame_weight"] = o.rapl.frame_weight;
+  j["rapl_time_weight"] = o.rapl.time_weight;
+  j["rapl_time_window"] = o.rapl.time_window;
   j["rows"] = nlohmann::ordered_json::array();
   for (const auto& row : r.rows) {
     nlohmann::ordered_json x;
@@ -431,6 +433,8 @@ void write_experiment_report(const ExperimentResult& r, const ExperimentOptions&
   if (o.rapl.loss_epsilon > 0 && o.rapl.loss_epsilon != o.rapl.epsilon) md << "; RAPL's loss at eps = " << o.rapl.loss_epsilon;
   if (o.rapl.demo_weight > 0) md << "; RAPL's demo-anchored term weighted " << o.rapl.demo_weight;
   if (o.rapl.frame_weight > 0) md << "; RAPL's frame term weighted " << o.rapl.frame_weight;
+  if (o.rapl.time_weight > 0)
+    md << "; RAPL's time-contrastive term weighted " << o.rapl.time_weight << " (window " << o.rapl.time_window << ")";
   md << ".\n\n"
      << "| method | triplets | Spearman rho (mean +- std over seeds) | Kendall tau (returns) | held-out triplet accuracy |\n"
      << "| --- | --- | --- | --- | --- |\n";

@@ -1,6 +1,7 @@
 #include "trainer/learn/rapl_model.h"
 
 #include <cmath>
+#include <limits>
 #include <map>
 #include <sstream>
 #include <stdexcept>
@@ -110,6 +111,19 @@ void fit_standardisation(RaplModel& m, const DatasetFeatures& f, const std::vect
 
 }  // namespace
 
+torch::Tensor time_contrastive_loss(const torch::Tensor& e, int window, double temperature) {
+  if (window < 1 || !(temperature > 0)) throw std::invalid_argument("time-contrastive term: need window >= 1, temperature > 0");
+  const long n = e.size(0);
+  if (n <= window + 1) return torch::zeros({}, e.options());
+  const torch::Tensor z = torch::nn::functional::normalize(e, torch::nn::functional::NormalizeFuncOptions().dim(1));
+  const torch::Tensor idx = torch::arange(n, torch::kLong);
+  const torch::Tensor gap = (idx.unsqueeze(1) - idx.unsqueeze(0)).abs();
+  const double neg_inf = -std::numeric_limits<double>::infinity();
+  const torch::Tensor logits = (z.matmul(z.t()) / temperature).masked_fill(gap == 0, neg_inf);
+  const torch::Tensor positives = logits.masked_fill(gap > window, neg_inf);
+  return (torch::logsumexp(logits, 1) - torch::logsumexp(positives, 1)).mean();
+}
+
 void check_finite(const DatasetFeatures& f) {
   for (const auto& e : f.episodes) {
     const torch::Tensor bad = (~torch::isfinite(e.features)).any(1).nonzero();
@@ -200,15 +214,19 @@ RaplModel train_rapl(const DatasetFeatures& f, const std::vector<prefs::Triplet>
     throw std::invalid_argument("demo weight must be finite and >= 0");
   if (o.frame_weight < 0 || !std::isfinite(o.frame_weight))
     throw std::invalid_argument("frame weight must be finite and >= 0");
+  if (o.time_weight < 0 || !std::isfinite(o.time_weight))
+    throw std::invalid_argument("time-contrastive weight must be finite and >= 0");
+  if (o.time_weight > 0 && (o.time_window < 1 || !(o.time_temperature > 0) || !std::isfinite(o.time_temperature)))
+    throw std::invalid_argument("time-contrastive term: need window >= 1 and a finite temperature > 0");
   if (o.loss_epsilon < 0 || !std::isfinite(o.loss_epsilon))
     throw std::invalid_argument("loss epsilon must be finite and >= 0 (0: the reward epsilon)");
   if (o.demo_weight > 0 && demo_features.empty())
     throw std::invalid_argument("the demo-anchored term (demo weight > 0) needs the expert demos");
   for (std::size_t i = 0; i < demo_features.size(); ++i)
-    if (demo_features[i].dim() != 2 || demo_features[i].size(1) != f.dim ||
+    if (demo_features[i].dim() != 2 || demo_features[i].size(0) < 1 || demo_features[i].size(1) != f.dim ||
         !torch::isfinite(demo_features[i]).all().item<bool>())
       throw std::invalid_argument("expert demo " + std::to_string(i + 1) + ": features must be finite, T x " +
-                                  std::to_string(f.dim));
+                                  std::to_string(f.dim) + " with T >= 1");
   if (triplets.size() < 2) throw std::runtime_error("need at least 2 triplets to train");
   if (o.embedding_dim < 1 || o.embedding_dim > f.dim)
     throw std::invalid_argument("embedding dim must be in [1, feature dim " + std::to_string(f.dim) + "]");
@@ -259,20 +277,24 @@ RaplModel train_rapl(const DatasetFeatures& f, const std::vector<prefs::Triplet>
     add(train);
     add(val);
   }
-  // The objective: the paper's Bradley-Terry term, plus the demo-anchored one when weighted.
+  // The objective: the paper's Bradley-Terry term, plus the demo-anchored, frame and
+  // time-contrastive terms when weighted.
   const auto objective = [&](const std::vector<prefs::Triplet>& ts, torch::Tensor* d_closer, torch::Tensor* d_farther) {
     auto [dc, df] = distances(m, f, ts);
     torch::Tensor loss = bt_loss(dc, df);
     if (o.demo_weight > 0) loss = loss + o.demo_weight * demo_loss(m, f, demos, ts);
-    if (o.frame_weight > 0) {
+    if (o.frame_weight > 0 || o.time_weight > 0) {
       std::set<std::string> ids;
       for (const auto& t : ts) ids.insert({t.anchor, t.closer, t.farther});
-      torch::Tensor sum = torch::zeros({});
+      torch::Tensor frame = torch::zeros({}), time = torch::zeros({});
       for (const auto& id : ids) {
         const torch::Tensor e = m.embed(f.at(id).features);
-        sum = sum + (cosine_cost(e, e) - start_costs.at(id)).pow(2).mean();
+        if (o.frame_weight > 0) frame = frame + (cosine_cost(e, e) - start_costs.at(id)).pow(2).mean();
+        if (o.time_weight > 0) time = time + time_contrastive_loss(e, o.time_window, o.time_temperature);
       }
-      loss = loss + o.frame_weight * sum / static_cast<double>(ids.size());
+      const double n = static_cast<double>(ids.size());
+      if (o.frame_weight > 0) loss = loss + o.frame_weight * frame / n;
+      if (o.time_weight > 0) loss = loss + o.time_weight * time / n;
     }
     if (d_closer) *d_closer = dc, *d_farther = df;
     return loss;

@@ -63,6 +63,13 @@ struct RaplTrainOptions {
   /// value (0: off): the triplets move videos apart, this keeps the frames within a video arranged
   /// as the backbone had them (docs/reward-learning.md has the measurements).
   double frame_weight = 0.0;
+  /// Weight of a time-contrastive term on each training video's frames (0: off): a frame's
+  /// neighbours within `time_window` steps are its positives, the rest of the same video its
+  /// negatives (InfoNCE over cosine similarity / `time_temperature`). Unlabeled: it keeps the
+  /// frames of a video ordered by time without tying the head to the backbone's geometry.
+  double time_weight = 0.0;
+  int time_window = 2;
+  double time_temperature = 0.1;
   std::uint64_t seed = 0;
   bool progress = true;
 };
@@ -87,6 +94,12 @@ RaplModel train_rapl(const DatasetFeatures& features, const std::vector<prefs::T
 torch::Tensor demo_anchored_loss(const RaplModel& model, const DatasetFeatures& features,
                                  const std::vector<torch::Tensor>& demos,
                                  const std::vector<prefs::Triplet>& triplets);
+
+/// The time-contrastive term (RaplTrainOptions::time_weight) of one embedded video (T x dim):
+/// mean over frames t of -log(sum_{0<|u-t|<=window} e^{s_tu} / sum_{u != t} e^{s_tu}), with
+/// s_tu the cosine similarity of frames t and u over `temperature`. 0 for a video too short to
+/// have a negative (T <= window + 1).
+torch::Tensor time_contrastive_loss(const torch::Tensor& embedded, int window, double temperature);
 
 /// The untrained baseline: standardised backbone features, identity head.
 RaplModel pretrained_ot_model(const DatasetFeatures& features, const TorchOtParams& ot);

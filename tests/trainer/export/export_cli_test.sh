@@ -33,6 +33,9 @@ expect_ok "train with the demo-anchored term" "$RAPL" train rapl -q --data "$D" 
 expect_fail "demo weight without demos" "--demo-weight 1.000000 needs --demos" \
   "$RAPL" train rapl -q --data "$D" --prefs "$WORK/p.jsonl" --backbone "$BACKBONE" --demo-weight 1 --out "$WORK/no.pt"
 [ ! -e "$WORK/no.pt" ] && pass "refused training wrote no model" || fail "refused training wrote $WORK/no.pt"
+expect_fail "negative time-contrastive weight" "time-contrastive weight must be finite and >= 0" \
+  "$RAPL" train rapl -q --data "$D" --prefs "$WORK/p.jsonl" --backbone "$BACKBONE" --time-weight -1 --out "$WORK/no.pt"
+[ ! -e "$WORK/no.pt" ] && pass "refused time-contrastive training wrote no model" || fail "refused training wrote $WORK/no.pt"
 expect_ok "export" "$RAPL" export -q --model "$M" --demos "$E" --calib-data "$D" --calib-frames 64 --out "$A"
 out=$("$RAPL" inspect "$A")
 [[ "$out" == *"3 demos, dim 32, 60 frames"* ]] && pass "inspect shows the reference set" || fail "inspect: $out"

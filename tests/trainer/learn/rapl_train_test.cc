@@ -2,6 +2,8 @@
 // hidden among distractors: the trained embedding must separate held-out triplets.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "shared/random/rng.h"
 #include "tests/support/temp_dir.h"
 #include "trainer/learn/rapl_model.h"
@@ -107,23 +109,37 @@ TEST(RaplTrain, LossEpsilonTrainsSharperAndKeepsTheRewardEpsilon) {
   EXPECT_THROW(train_rapl(f, ts, o, nullptr), std::invalid_argument);
 }
 
+// The 15-epoch run (lr 1e-2) without an extra term, with the term at weight 0 (which must be
+// the paper's loss bit for bit), with it at weight 1, and the untrained PCA start.
+struct TermRuns {
+  RaplModel plain, with_term, start;
+};
+TermRuns train_with_term(const DatasetFeatures& f, const std::vector<prefs::Triplet>& ts,
+                         double RaplTrainOptions::*weight) {
+  RaplTrainOptions o = short_run();
+  o.epochs = 15;
+  o.learning_rate = 1e-2;
+  TermRuns r;
+  r.plain = train_rapl(f, ts, o, nullptr);
+  o.*weight = 0;
+  EXPECT_TRUE(torch::equal(r.plain.weight, train_rapl(f, ts, o, nullptr).weight));
+  o.*weight = 1;
+  r.with_term = train_rapl(f, ts, o, nullptr);
+  o = short_run();
+  o.learning_rate = 0;
+  r.start = train_rapl(f, ts, o, nullptr);
+  o.*weight = -1;
+  EXPECT_THROW(train_rapl(f, ts, o, nullptr), std::invalid_argument);
+  return r;
+}
+
 TEST(RaplTrain, FrameTermKeepsEachVideosOwnGeometry) {
   // The frame term pulls every training video's frame-to-frame cost matrix towards its value
   // under the PCA start: with it the matrices move less than without, and held-out triplets are
   // still separated; weight 0 is the paper's loss bit for bit.
   const DatasetFeatures f = synthetic(60, 21);
   const auto ts = triplets(f, 80, false, 22);
-  RaplTrainOptions o = short_run();
-  o.epochs = 15;
-  o.learning_rate = 1e-2;
-  const RaplModel plain = train_rapl(f, ts, o, nullptr);
-  o.frame_weight = 0;
-  EXPECT_TRUE(torch::equal(plain.weight, train_rapl(f, ts, o, nullptr).weight));
-  o.frame_weight = 1;
-  const RaplModel kept = train_rapl(f, ts, o, nullptr);
-  RaplTrainOptions start_o = short_run();
-  start_o.learning_rate = 0;
-  const RaplModel start = train_rapl(f, ts, start_o, nullptr);
+  const auto [plain, kept, start] = train_with_term(f, ts, &RaplTrainOptions::frame_weight);
   const auto drift = [&](const RaplModel& m) {
     torch::NoGradGuard no_grad;
     double sum = 0;
@@ -137,8 +153,52 @@ TEST(RaplTrain, FrameTermKeepsEachVideosOwnGeometry) {
   const auto held = triplets(f, 200, true, 23);
   EXPECT_GT(triplet_accuracy(kept, f, held), triplet_accuracy(start, f, held) + 0.05)
       << "plain: " << triplet_accuracy(plain, f, held);
-  o.frame_weight = -1;
-  EXPECT_THROW(train_rapl(f, ts, o, nullptr), std::invalid_argument);
+}
+
+TEST(RaplTrain, TimeContrastiveLossByHand) {
+  // Frames at 0, 90 and 180 degrees, window 1, temperature 1: frame 0's one positive (frame 1,
+  // similarity 0) against frames 1 and 2 (similarity -1) gives log(1 + e^-1), frame 1's
+  // neighbours are all its frames (0), frame 2 mirrors frame 0.
+  const torch::Tensor e = torch::tensor({1.0, 0.0, 0.0, 1.0, -1.0, 0.0}, torch::kDouble).view({3, 2});
+  EXPECT_NEAR(time_contrastive_loss(e, 1, 1.0).item<double>(), 2.0 / 3.0 * std::log1p(std::exp(-1.0)), 1e-12);
+  // The scale of the embedding does not matter (cosine), a sharper temperature does.
+  EXPECT_NEAR(time_contrastive_loss(3.0 * e, 1, 1.0).item<double>(), 2.0 / 3.0 * std::log1p(std::exp(-1.0)), 1e-12);
+  EXPECT_NEAR(time_contrastive_loss(e, 1, 0.5).item<double>(), 2.0 / 3.0 * std::log1p(std::exp(-2.0)), 1e-12);
+  // No negatives: nothing to contrast.
+  EXPECT_EQ(time_contrastive_loss(e.narrow(0, 0, 2), 1, 1.0).item<double>(), 0.0);
+  EXPECT_EQ(time_contrastive_loss(e, 2, 1.0).item<double>(), 0.0);
+  EXPECT_THROW(time_contrastive_loss(e, 0, 1.0), std::invalid_argument);
+  EXPECT_THROW(time_contrastive_loss(e, 1, 0.0), std::invalid_argument);
+}
+
+TEST(RaplTrain, TimeContrastiveTermOrdersFramesByTime) {
+  // A time ramp the preference does not depend on, under large distractors: the term picks it
+  // up, so the held-out videos' time-contrastive loss falls well below the paper's loss alone
+  // (measured 0.31 vs 1.20, start 2.25), held-out triplets are still separated, and weight 0 is
+  // the paper's loss bit for bit.
+  DatasetFeatures f = synthetic(60, 31);
+  for (auto& e : f.episodes)  // a time ramp the preference does not depend on
+    e.features.select(1, 5) += torch::linspace(-1.0, 1.0, e.features.size(0), e.features.options());
+  const auto ts = triplets(f, 80, false, 32);
+  const auto [plain, timed, start] = train_with_term(f, ts, &RaplTrainOptions::time_weight);
+  const RaplTrainOptions o;
+  const auto held_tc = [&](const RaplModel& m) {
+    torch::NoGradGuard no_grad;
+    double sum = 0;
+    int n = 0;
+    for (const auto& e : f.episodes)
+      if (f.manifest.find(e.id)->split == "heldout")
+        sum += time_contrastive_loss(m.embed(e.features), o.time_window, o.time_temperature).item<double>(), ++n;
+    return sum / n;
+  };
+  EXPECT_LT(held_tc(timed), held_tc(plain) - 0.3) << "start: " << held_tc(start);
+  const auto held = triplets(f, 200, true, 33);
+  EXPECT_GT(triplet_accuracy(timed, f, held), triplet_accuracy(start, f, held) + 0.05)
+      << "plain: " << triplet_accuracy(plain, f, held);
+  RaplTrainOptions bad = short_run();
+  bad.time_weight = 1;
+  bad.time_window = 0;
+  EXPECT_THROW(train_rapl(f, ts, bad, nullptr), std::invalid_argument);
 }
 
 // Three 2-frame episodes of 2-d features: anchor "a" with frames at 0 and 90 degrees, closer "c"
@@ -261,9 +321,10 @@ TEST(RaplTrain, DemoAnchoredTermOrdersVideosByTheirClosestDemo) {
     const double without = demo_anchored_loss(plain, f, demos, held).item<double>();
     EXPECT_LT(with_term, without) << "held-out demo-anchored loss, plain training: " << without;
   }
-  // Bad input: a weight without demos, demos of another width, NaN in a demo.
+  // Bad input: a weight without demos, demos of another width, a demo without frames, NaN in a demo.
   EXPECT_THROW(train_rapl(f, ts, o, nullptr), std::invalid_argument);
   EXPECT_THROW(train_rapl(f, ts, o, nullptr, {torch::zeros({12, 3})}), std::invalid_argument);
+  EXPECT_THROW(train_rapl(f, ts, o, nullptr, {demos[0], torch::zeros({0, f.dim})}), std::invalid_argument);
   torch::Tensor nan_demo = demos[0].clone();
   nan_demo[2][1] = std::nan("");
   EXPECT_THROW(train_rapl(f, ts, o, nullptr, {nan_demo}), std::invalid_argument);
