@@ -1,65 +1,25 @@
 #include "hil/sim/arm/spec.h"
 
 #include <stdexcept>
-#include <utility>
+
+#include "hil/sim/name_table.h"
 
 namespace rapl::arm {
 namespace {
 
-constexpr std::array<std::pair<Task, std::string_view>, 2> kTasks{{
+constexpr sim::NameTable<Task, 2> kTasks{{
     {Task::kGroup, "group"}, {Task::kClutter, "clutter"}}};
-constexpr std::array<std::pair<Robot, std::string_view>, 2> kRobots{{
+constexpr sim::NameTable<Robot, 2> kRobots{{
     {Robot::kPanda, "panda"}, {Robot::kIiwa, "iiwa"}}};
-
-template <typename Table>
-std::string join_names(const Table& table) {
-  std::string out;
-  for (const auto& [value, name] : table) {
-    if (!out.empty()) out += ", ";
-    out += name;
-  }
-  return out;
-}
 
 }  // namespace
 
-std::string_view task_name(Task task) {
-  for (const auto& [t, name] : kTasks)
-    if (t == task) return name;
-  throw std::logic_error("unknown arm::Task value");
-}
-
-std::string_view robot_name(Robot robot) {
-  for (const auto& [r, name] : kRobots)
-    if (r == robot) return name;
-  throw std::logic_error("unknown arm::Robot value");
-}
-
-Task parse_task(std::string_view name) {
-  for (const auto& [t, n] : kTasks)
-    if (n == name) return t;
-  throw std::invalid_argument("unknown arm task '" + std::string(name) + "' (valid: " +
-                              join_names(kTasks) + ")");
-}
-
-Robot parse_robot(std::string_view name) {
-  for (const auto& [r, n] : kRobots)
-    if (n == name) return r;
-  throw std::invalid_argument("unknown robot '" + std::string(name) + "' (valid: " +
-                              join_names(kRobots) + ")");
-}
-
-std::vector<std::string> task_names() {
-  std::vector<std::string> out;
-  for (const auto& [t, n] : kTasks) out.emplace_back(n);
-  return out;
-}
-
-std::vector<std::string> robot_names() {
-  std::vector<std::string> out;
-  for (const auto& [r, n] : kRobots) out.emplace_back(n);
-  return out;
-}
+std::string_view task_name(Task task) { return sim::name_of(kTasks, task, "arm::Task"); }
+std::string_view robot_name(Robot robot) { return sim::name_of(kRobots, robot, "arm::Robot"); }
+Task parse_task(std::string_view name) { return sim::parse_name(kTasks, name, "arm task"); }
+Robot parse_robot(std::string_view name) { return sim::parse_name(kRobots, name, "robot"); }
+std::vector<std::string> task_names() { return sim::names_of(kTasks); }
+std::vector<std::string> robot_names() { return sim::names_of(kRobots); }
 
 std::array<double, 3> robot_base(Robot robot) {
   return robot == Robot::kPanda ? WorldSpec::kPandaBase : WorldSpec::kIiwaBase;

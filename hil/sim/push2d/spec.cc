@@ -4,65 +4,26 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "hil/sim/name_table.h"
+
 namespace rapl::push2d {
 namespace {
 
-constexpr std::array<std::pair<Task, std::string_view>, 2> kTasks{{
+constexpr sim::NameTable<Task, 2> kTasks{{
     {Task::kAvoid, "avoid"}, {Task::kGroup, "group"}}};
-constexpr std::array<std::pair<Embodiment, std::string_view>, 3> kEmbodiments{{
+constexpr sim::NameTable<Embodiment, 3> kEmbodiments{{
     {Embodiment::kShortStick, "short-stick"},
     {Embodiment::kMediumStick, "medium-stick"},
     {Embodiment::kGripper, "gripper"}}};
 
-template <typename Table>
-std::string join_names(const Table& table) {
-  std::string out;
-  for (const auto& [value, name] : table) {
-    if (!out.empty()) out += ", ";
-    out += name;
-  }
-  return out;
-}
-
 }  // namespace
 
-std::string_view task_name(Task task) {
-  for (const auto& [t, name] : kTasks)
-    if (t == task) return name;
-  throw std::logic_error("unknown Task value");
-}
-
-std::string_view embodiment_name(Embodiment embodiment) {
-  for (const auto& [e, name] : kEmbodiments)
-    if (e == embodiment) return name;
-  throw std::logic_error("unknown Embodiment value");
-}
-
-Task parse_task(std::string_view name) {
-  for (const auto& [t, n] : kTasks)
-    if (n == name) return t;
-  throw std::invalid_argument("unknown task '" + std::string(name) + "' (valid: " +
-                              join_names(kTasks) + ")");
-}
-
-Embodiment parse_embodiment(std::string_view name) {
-  for (const auto& [e, n] : kEmbodiments)
-    if (n == name) return e;
-  throw std::invalid_argument("unknown embodiment '" + std::string(name) + "' (valid: " +
-                              join_names(kEmbodiments) + ")");
-}
-
-std::vector<std::string> task_names() {
-  std::vector<std::string> out;
-  for (const auto& [t, n] : kTasks) out.emplace_back(n);
-  return out;
-}
-
-std::vector<std::string> embodiment_names() {
-  std::vector<std::string> out;
-  for (const auto& [e, n] : kEmbodiments) out.emplace_back(n);
-  return out;
-}
+std::string_view task_name(Task task) { return sim::name_of(kTasks, task, "Task"); }
+std::string_view embodiment_name(Embodiment embodiment) { return sim::name_of(kEmbodiments, embodiment, "Embodiment"); }
+Task parse_task(std::string_view name) { return sim::parse_name(kTasks, name, "task"); }
+Embodiment parse_embodiment(std::string_view name) { return sim::parse_name(kEmbodiments, name, "embodiment"); }
+std::vector<std::string> task_names() { return sim::names_of(kTasks); }
+std::vector<std::string> embodiment_names() { return sim::names_of(kEmbodiments); }
 
 double Rect::distance(double x, double y) const {
   const double dx = std::max({x0 - x, 0.0, x - x1});
