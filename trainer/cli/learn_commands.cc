@@ -32,6 +32,8 @@ void add_learn_commands(CLI::App& app, int* /*status*/) {
   pretrain->add_option("--same-video", o->same_video,
                        "anchors per video in a batch, >= 2*max-offset+1 frames apart (hard negatives)")
       ->capture_default_str();
+  pretrain->add_option("--data-weight", o->dataset_weights,
+                       "sampling weight of each --data folder, in order (default: every video equally likely)");
   pretrain->add_flag("--cosine", o->cosine, "cosine learning-rate decay to 0 (default: constant)");
   pretrain->add_option("--seed", o->seed, "seed")->capture_default_str();
   pretrain->add_option("--threads", o->threads, "intra-op threads")->capture_default_str();

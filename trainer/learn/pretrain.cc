@@ -74,12 +74,29 @@ long anchor_apart(const std::vector<PairIndex>& group, long length, long gap, Rn
 }  // namespace
 
 std::vector<PairIndex> sample_pairs(const std::vector<long>& lengths, int batch, int max_offset,
-                                    int same_video, Rng& rng) {
+                                    int same_video, Rng& rng, const std::vector<double>& video_weights) {
   if (lengths.empty() || same_video < 1 || max_offset < 1)
     throw std::invalid_argument("pretrain: need videos, same_video >= 1 and max_offset >= 1");
+  std::vector<double> cumulative;
+  if (!video_weights.empty()) {
+    if (video_weights.size() != lengths.size())
+      throw std::invalid_argument("pretrain: one sampling weight per video");
+    double total = 0;
+    for (const double w : video_weights) {
+      if (!(w >= 0) || !std::isfinite(w)) throw std::invalid_argument("pretrain: sampling weights must be finite and >= 0");
+      cumulative.push_back(total += w);
+    }
+    if (!(total > 0)) throw std::invalid_argument("pretrain: the sampling weights are all 0");
+  }
+  const auto draw_video = [&]() -> std::size_t {
+    if (cumulative.empty()) return rng.below(lengths.size());
+    const double u = rng.uniform() * cumulative.back();
+    const auto it = std::upper_bound(cumulative.begin(), cumulative.end(), u);
+    return std::min(static_cast<std::size_t>(it - cumulative.begin()), lengths.size() - 1);
+  };
   std::vector<PairIndex> pairs;
   while (static_cast<int>(pairs.size()) < batch) {
-    const std::size_t v = rng.below(lengths.size());
+    const std::size_t v = draw_video();
     std::vector<PairIndex> group;
     for (int k = 0; k < same_video && static_cast<int>(pairs.size() + group.size()) < batch; ++k) {
       const long t = anchor_apart(group, lengths[v], 2L * max_offset + 1, rng);
@@ -88,6 +105,27 @@ std::vector<PairIndex> sample_pairs(const std::vector<long>& lengths, int batch,
     pairs.insert(pairs.end(), group.begin(), group.end());
   }
   return pairs;
+}
+
+std::vector<double> video_weights_for(const std::vector<double>& dataset_weights,
+                                      const std::vector<std::size_t>& videos) {
+  if (dataset_weights.size() != videos.size())
+    throw std::invalid_argument("pretrain: " + std::to_string(dataset_weights.size()) + " dataset weights for " +
+                                std::to_string(videos.size()) + " datasets (give one --data-weight per --data)");
+  std::vector<double> out;
+  double total = 0;
+  for (std::size_t d = 0; d < videos.size(); ++d) {
+    const double w = dataset_weights[d];
+    if (!(w >= 0) || !std::isfinite(w))
+      throw std::invalid_argument("pretrain: dataset weight " + std::to_string(d + 1) + " must be finite and >= 0");
+    if (w > 0 && videos[d] == 0)
+      throw std::invalid_argument("pretrain: dataset " + std::to_string(d + 1) + " has weight " + std::to_string(w) +
+                                  " but no usable training video");
+    total += w;
+    for (std::size_t i = 0; i < videos[d]; ++i) out.push_back(w / static_cast<double>(videos[d]));
+  }
+  if (!(total > 0)) throw std::invalid_argument("pretrain: the dataset weights are all 0");
+  return out;
 }
 
 double learning_rate_at(double base, int step, int steps, bool cosine) {
@@ -106,19 +144,26 @@ PretrainResult pretrain(const PretrainOptions& o) {
   auto gen = at::make_generator<at::CPUGeneratorImpl>(o.seed);
 
   // Unlabeled frames: only pixels are read; held-out episodes are left out.
+  if (!o.dataset_weights.empty() && o.dataset_weights.size() != o.datasets.size())
+    video_weights_for(o.dataset_weights, std::vector<std::size_t>(o.datasets.size()));  // throws before decoding
   std::vector<Video> videos;
+  std::vector<std::size_t> per_dataset;
   PretrainResult result;
   for (const auto& dir : o.datasets) {
     const data::Manifest m = data::read_manifest(dir);
+    per_dataset.push_back(0);
     for (const auto& e : m.episodes) {
       if (e.split == "heldout") continue;
       const auto frames = data::read_video(dir / e.video, m.width, m.height);
       if (static_cast<int>(frames.size()) <= o.max_offset) continue;
       videos.push_back({frames_to_tensor(frames)});
       result.frames += frames.size();
+      ++per_dataset.back();
     }
   }
   if (videos.empty()) throw std::runtime_error("pretrain: no usable training episodes in the datasets");
+  const std::vector<double> weights =
+      o.dataset_weights.empty() ? std::vector<double>{} : video_weights_for(o.dataset_weights, per_dataset);
 
   auto backbone = make_backbone(o.topology, o.seed);
   const int d = backbone->feature_dim();
@@ -137,7 +182,7 @@ PretrainResult pretrain(const PretrainOptions& o) {
       static_cast<torch::optim::AdamOptions&>(optimizer.param_groups()[0].options())
           .lr(learning_rate_at(o.learning_rate, step, o.steps, true));
     std::vector<torch::Tensor> first, second;
-    for (const PairIndex& p : sample_pairs(lengths, o.batch, o.max_offset, o.same_video, rng)) {
+    for (const PairIndex& p : sample_pairs(lengths, o.batch, o.max_offset, o.same_video, rng, weights)) {
       first.push_back(videos[p.video].frames[p.anchor]);
       second.push_back(videos[p.video].frames[p.positive]);
     }

@@ -11,7 +11,9 @@
 /// the anchors of a batch in groups of that many from one video, at least 2 * max_offset + 1
 /// frames apart, so every anchor also has hard negatives from its own video (frames at a larger
 /// time distance: the features must encode what changes within an episode, not only which
-/// episode it is); `cosine` decays the learning rate to 0 over the steps.
+/// episode it is); `cosine` decays the learning rate to 0 over the steps; `dataset_weights`
+/// (one per dataset) draws a dataset by weight and then one of its videos, so a large dataset
+/// added to the mix does not take the others' share of the steps.
 #include <cstdint>
 #include <filesystem>
 #include <string>
@@ -32,6 +34,9 @@ struct PretrainOptions {
   int shift_pixels = 8;      ///< random translation of the augmentation
   int same_video = 1;        ///< anchors drawn per video (1: every pair from a fresh draw)
   bool cosine = false;       ///< cosine learning-rate decay to 0 (false: constant)
+  /// Empty: every training video equally likely (the original recipe). Else one weight >= 0 per
+  /// dataset: a pair's video is drawn from dataset d with probability w_d / sum(w).
+  std::vector<double> dataset_weights;
   std::uint64_t seed = 0;
   int threads = 2;           ///< intra-op threads (results are deterministic per thread count)
   std::filesystem::path out;
@@ -50,10 +55,18 @@ struct PairIndex {
 };
 
 /// The `batch` pairs of one step over videos of the given lengths (each > max_offset), drawn
-/// from `rng` in groups of `same_video` anchors per video (see PretrainOptions). With
-/// same_video = 1 the draws are those of the original recipe.
+/// from `rng` in groups of `same_video` anchors per video (see PretrainOptions). A group's
+/// video is drawn uniformly, or, given `video_weights` (one >= 0 per video, not all 0), with
+/// probability proportional to its weight. With same_video = 1 and no weights the draws are
+/// those of the original recipe.
 std::vector<PairIndex> sample_pairs(const std::vector<long>& lengths, int batch, int max_offset,
-                                    int same_video, Rng& rng);
+                                    int same_video, Rng& rng, const std::vector<double>& video_weights = {});
+
+/// Per-video sampling weights for `dataset_weights`: each of dataset d's `videos[d]` videos gets
+/// w_d / videos[d]. @throws std::invalid_argument when the counts differ, a weight is negative
+/// or not finite, all are 0, or a weighted dataset has no usable video.
+std::vector<double> video_weights_for(const std::vector<double>& dataset_weights,
+                                      const std::vector<std::size_t>& videos);
 
 /// Learning rate at `step` of `steps`: `base`, or with `cosine` base * (1 + cos(pi step/steps)) / 2.
 double learning_rate_at(double base, int step, int steps, bool cosine);

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <fstream>
 #include <opencv2/imgproc.hpp>
@@ -198,6 +199,55 @@ TEST(Pretrain, SameVideoAnchorsAreHardNegativesFarApart) {
     }
   }
   EXPECT_THROW(sample_pairs(lengths, 8, 3, 0, rng), std::invalid_argument);
+}
+
+TEST(Pretrain, DatasetWeightsSetEachDatasetsShare) {
+  // Dataset 1 has 2 videos, dataset 2 has 4: with weights 1 and 3 each of the first gets 1/2 and
+  // each of the second 3/4 (unnormalised), so the datasets get 1/4 and 3/4 of the pairs.
+  const std::vector<double> w = video_weights_for({1.0, 3.0}, {2, 4});
+  EXPECT_EQ(w, (std::vector<double>{0.5, 0.5, 0.75, 0.75, 0.75, 0.75}));
+  const std::vector<long> lengths(6, 40);
+  Rng rng(4);
+  std::vector<int> count(6, 0);
+  for (int step = 0; step < 100; ++step)
+    for (const PairIndex& p : sample_pairs(lengths, 64, 3, 1, rng, w)) ++count[p.video];
+  const double first = (count[0] + count[1]) / 6400.0;
+  EXPECT_NEAR(first, 0.25, 0.02);
+  for (int v = 2; v < 6; ++v) EXPECT_NEAR(count[v] / 6400.0, 0.1875, 0.02) << "video " << v;
+  // A weight of 0 leaves a dataset out, even an empty one.
+  rng = Rng(5);
+  for (const PairIndex& p : sample_pairs(lengths, 64, 3, 1, rng, video_weights_for({0.0, 0.0, 2.0}, {2, 0, 4})))
+    EXPECT_GE(p.video, 2u);
+  // Bad weights.
+  EXPECT_THROW(video_weights_for({1.0}, {2, 4}), std::invalid_argument);
+  EXPECT_THROW(video_weights_for({1.0, -1.0}, {2, 4}), std::invalid_argument);
+  EXPECT_THROW(video_weights_for({0.0, 0.0}, {2, 4}), std::invalid_argument);
+  EXPECT_THROW(video_weights_for({1.0, 1.0}, {2, 0}), std::invalid_argument);
+  EXPECT_THROW(video_weights_for({1.0, std::nan("")}, {2, 4}), std::invalid_argument);
+  EXPECT_THROW(sample_pairs(lengths, 8, 3, 1, rng, {1.0, 2.0}), std::invalid_argument);
+  EXPECT_THROW(sample_pairs(lengths, 8, 3, 1, rng, std::vector<double>(6, 0.0)), std::invalid_argument);
+}
+
+TEST(Pretrain, DatasetWeightsNeedOnePerDatasetAndWriteNothingOtherwise) {
+  TempDir tmp;
+  PretrainOptions o;
+  o.datasets = {tiny_dataset(tmp)};
+  o.dataset_weights = {1.0, 2.0};
+  o.steps = 2;
+  o.batch = 4;
+  o.threads = 1;
+  o.progress = false;
+  o.out = tmp / "w.pt";
+  try {
+    pretrain(o);
+    ADD_FAILURE() << "two weights for one dataset were accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "pretrain: 2 dataset weights for 1 datasets (give one --data-weight per --data)");
+  }
+  EXPECT_FALSE(fs::exists(o.out));
+  o.dataset_weights = {2.0};  // one dataset, any positive weight: every video as before
+  EXPECT_NO_THROW(pretrain(o));
+  EXPECT_TRUE(fs::exists(o.out));
 }
 
 TEST(Pretrain, CosineLearningRate) {
