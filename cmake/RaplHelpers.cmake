@@ -39,6 +39,9 @@ function(rapl_add_test)
     RAPL_BINARY_DIR="${PROJECT_BINARY_DIR}")
   gtest_discover_tests(${T_NAME}
     DISCOVERY_MODE PRE_TEST
+    # Listing a libtorch test's cases loads libtorch; on a busy 2-core machine that alone can
+    # take longer than CMake's default 5 s.
+    DISCOVERY_TIMEOUT 120
     WORKING_DIRECTORY "${T_WORKING_DIRECTORY}"
     PROPERTIES LABELS "${T_LABELS}" TIMEOUT ${T_TIMEOUT})
 endfunction()

@@ -107,24 +107,31 @@ std::vector<PairIndex> sample_pairs(const std::vector<long>& lengths, int batch,
   return pairs;
 }
 
-std::vector<double> video_weights_for(const std::vector<double>& dataset_weights,
-                                      const std::vector<std::size_t>& videos) {
-  if (dataset_weights.size() != videos.size())
+void check_dataset_weights(const std::vector<double>& dataset_weights, std::size_t datasets) {
+  if (dataset_weights.size() != datasets)
     throw std::invalid_argument("pretrain: " + std::to_string(dataset_weights.size()) + " dataset weights for " +
-                                std::to_string(videos.size()) + " datasets (give one --data-weight per --data)");
-  std::vector<double> out;
+                                std::to_string(datasets) + " datasets (give one --data-weight per --data)");
   double total = 0;
-  for (std::size_t d = 0; d < videos.size(); ++d) {
+  for (std::size_t d = 0; d < datasets; ++d) {
     const double w = dataset_weights[d];
     if (!(w >= 0) || !std::isfinite(w))
       throw std::invalid_argument("pretrain: dataset weight " + std::to_string(d + 1) + " must be finite and >= 0");
+    total += w;
+  }
+  if (!(total > 0)) throw std::invalid_argument("pretrain: the dataset weights are all 0");
+}
+
+std::vector<double> video_weights_for(const std::vector<double>& dataset_weights,
+                                      const std::vector<std::size_t>& videos) {
+  check_dataset_weights(dataset_weights, videos.size());
+  std::vector<double> out;
+  for (std::size_t d = 0; d < videos.size(); ++d) {
+    const double w = dataset_weights[d];
     if (w > 0 && videos[d] == 0)
       throw std::invalid_argument("pretrain: dataset " + std::to_string(d + 1) + " has weight " + std::to_string(w) +
                                   " but no usable training video");
-    total += w;
     for (std::size_t i = 0; i < videos[d]; ++i) out.push_back(w / static_cast<double>(videos[d]));
   }
-  if (!(total > 0)) throw std::invalid_argument("pretrain: the dataset weights are all 0");
   return out;
 }
 
@@ -144,8 +151,7 @@ PretrainResult pretrain(const PretrainOptions& o) {
   auto gen = at::make_generator<at::CPUGeneratorImpl>(o.seed);
 
   // Unlabeled frames: only pixels are read; held-out episodes are left out.
-  if (!o.dataset_weights.empty() && o.dataset_weights.size() != o.datasets.size())
-    video_weights_for(o.dataset_weights, std::vector<std::size_t>(o.datasets.size()));  // throws before decoding
+  if (!o.dataset_weights.empty()) check_dataset_weights(o.dataset_weights, o.datasets.size());  // before decoding
   std::vector<Video> videos;
   std::vector<std::size_t> per_dataset;
   PretrainResult result;

@@ -62,6 +62,10 @@ struct PairIndex {
 std::vector<PairIndex> sample_pairs(const std::vector<long>& lengths, int batch, int max_offset,
                                     int same_video, Rng& rng, const std::vector<double>& video_weights = {});
 
+/// @throws std::invalid_argument unless there is one weight per dataset, each finite and >= 0,
+/// not all 0.
+void check_dataset_weights(const std::vector<double>& dataset_weights, std::size_t datasets);
+
 /// Per-video sampling weights for `dataset_weights`: each of dataset d's `videos[d]` videos gets
 /// w_d / videos[d]. @throws std::invalid_argument when the counts differ, a weight is negative
 /// or not finite, all are 0, or a weighted dataset has no usable video.

@@ -111,8 +111,13 @@ void fit_standardisation(RaplModel& m, const DatasetFeatures& f, const std::vect
 
 }  // namespace
 
+void check_time_contrastive(int window, double temperature) {
+  if (window < 1 || !(temperature > 0) || !std::isfinite(temperature))
+    throw std::invalid_argument("time-contrastive term: need window >= 1 and a finite temperature > 0");
+}
+
 torch::Tensor time_contrastive_loss(const torch::Tensor& e, int window, double temperature) {
-  if (window < 1 || !(temperature > 0)) throw std::invalid_argument("time-contrastive term: need window >= 1, temperature > 0");
+  check_time_contrastive(window, temperature);
   const long n = e.size(0);
   if (n <= window + 1) return torch::zeros({}, e.options());
   const torch::Tensor z = torch::nn::functional::normalize(e, torch::nn::functional::NormalizeFuncOptions().dim(1));
@@ -216,8 +221,7 @@ RaplModel train_rapl(const DatasetFeatures& f, const std::vector<prefs::Triplet>
     throw std::invalid_argument("frame weight must be finite and >= 0");
   if (o.time_weight < 0 || !std::isfinite(o.time_weight))
     throw std::invalid_argument("time-contrastive weight must be finite and >= 0");
-  if (o.time_weight > 0 && (o.time_window < 1 || !(o.time_temperature > 0) || !std::isfinite(o.time_temperature)))
-    throw std::invalid_argument("time-contrastive term: need window >= 1 and a finite temperature > 0");
+  if (o.time_weight > 0) check_time_contrastive(o.time_window, o.time_temperature);
   if (o.loss_epsilon < 0 || !std::isfinite(o.loss_epsilon))
     throw std::invalid_argument("loss epsilon must be finite and >= 0 (0: the reward epsilon)");
   if (o.demo_weight > 0 && demo_features.empty())
@@ -286,15 +290,15 @@ RaplModel train_rapl(const DatasetFeatures& f, const std::vector<prefs::Triplet>
     if (o.frame_weight > 0 || o.time_weight > 0) {
       std::set<std::string> ids;
       for (const auto& t : ts) ids.insert({t.anchor, t.closer, t.farther});
-      torch::Tensor frame = torch::zeros({}), time = torch::zeros({});
+      torch::Tensor frame = torch::zeros({}), time_term = torch::zeros({});
       for (const auto& id : ids) {
         const torch::Tensor e = m.embed(f.at(id).features);
         if (o.frame_weight > 0) frame = frame + (cosine_cost(e, e) - start_costs.at(id)).pow(2).mean();
-        if (o.time_weight > 0) time = time + time_contrastive_loss(e, o.time_window, o.time_temperature);
+        if (o.time_weight > 0) time_term = time_term + time_contrastive_loss(e, o.time_window, o.time_temperature);
       }
       const double n = static_cast<double>(ids.size());
       if (o.frame_weight > 0) loss = loss + o.frame_weight * frame / n;
-      if (o.time_weight > 0) loss = loss + o.time_weight * time / n;
+      if (o.time_weight > 0) loss = loss + o.time_weight * time_term / n;
     }
     if (d_closer) *d_closer = dc, *d_farther = df;
     return loss;
