@@ -14,8 +14,8 @@ namespace {
 // libtorch allocates and frees tensors of tens of MB on every training step. glibc serves each
 // one above its mmap threshold (at most 32 MB) with a fresh mmap, and the kernel zeroes its pages
 // again every time: `rapl pretrain` spent ~40% of its CPU time in the kernel. Keeping freed memory
-// in the heap instead (no mmap, no trimming) leaves the results bit-identical and makes it about
-// twice as fast (docs/benchmarks.md). A user's own MALLOC_* settings win.
+// in the heap instead (no mmap, no trimming) leaves the results bit-identical and made training
+// 1.6 to 5 times faster here (docs/benchmarks.md). A user's own MALLOC_* settings win.
 void keep_freed_memory_in_the_heap() {
 #if defined(__GLIBC__)
   for (const char* v : {"MALLOC_MMAP_MAX_", "MALLOC_TRIM_THRESHOLD_", "MALLOC_TOP_PAD_", "GLIBC_TUNABLES"})

@@ -2,7 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
+#include <numeric>
 #include <stdexcept>
+#include <string>
 
 #include "shared/random/rng.h"
 #include "trainer/cli/progress.h"
@@ -49,6 +52,18 @@ torch::Tensor info_nce(const torch::Tensor& z, double temperature) {
   return torch::nn::functional::cross_entropy(logits, target);
 }
 
+// The sum of sampling weights, each finite and >= 0, not all 0; `what` names one in messages.
+double checked_weight_total(const std::vector<double>& weights, const std::string& what) {
+  double total = 0;
+  for (std::size_t i = 0; i < weights.size(); ++i) {
+    if (!(weights[i] >= 0) || !std::isfinite(weights[i]))
+      throw std::invalid_argument("pretrain: " + what + " " + std::to_string(i + 1) + " must be finite and >= 0");
+    total += weights[i];
+  }
+  if (!(total > 0)) throw std::invalid_argument("pretrain: the " + what + "s are all 0");
+  return total;
+}
+
 // A frame at most max_offset from t (clamped to the video), not t itself.
 long positive_of(long t, long length, int max_offset, Rng& rng) {
   long u = t;
@@ -81,12 +96,8 @@ std::vector<PairIndex> sample_pairs(const std::vector<long>& lengths, int batch,
   if (!video_weights.empty()) {
     if (video_weights.size() != lengths.size())
       throw std::invalid_argument("pretrain: one sampling weight per video");
-    double total = 0;
-    for (const double w : video_weights) {
-      if (!(w >= 0) || !std::isfinite(w)) throw std::invalid_argument("pretrain: sampling weights must be finite and >= 0");
-      cumulative.push_back(total += w);
-    }
-    if (!(total > 0)) throw std::invalid_argument("pretrain: the sampling weights are all 0");
+    checked_weight_total(video_weights, "video sampling weight");
+    std::partial_sum(video_weights.begin(), video_weights.end(), std::back_inserter(cumulative));
   }
   const auto draw_video = [&]() -> std::size_t {
     if (cumulative.empty()) return rng.below(lengths.size());
@@ -111,14 +122,7 @@ void check_dataset_weights(const std::vector<double>& dataset_weights, std::size
   if (dataset_weights.size() != datasets)
     throw std::invalid_argument("pretrain: " + std::to_string(dataset_weights.size()) + " dataset weights for " +
                                 std::to_string(datasets) + " datasets (give one --data-weight per --data)");
-  double total = 0;
-  for (std::size_t d = 0; d < datasets; ++d) {
-    const double w = dataset_weights[d];
-    if (!(w >= 0) || !std::isfinite(w))
-      throw std::invalid_argument("pretrain: dataset weight " + std::to_string(d + 1) + " must be finite and >= 0");
-    total += w;
-  }
-  if (!(total > 0)) throw std::invalid_argument("pretrain: the dataset weights are all 0");
+  checked_weight_total(dataset_weights, "dataset weight");
 }
 
 std::vector<double> video_weights_for(const std::vector<double>& dataset_weights,

@@ -109,12 +109,12 @@ void fit_standardisation(RaplModel& m, const DatasetFeatures& f, const std::vect
   m.inv_std = 1.0 / (all.std(0) + 1e-6);
 }
 
-}  // namespace
-
 void check_time_contrastive(int window, double temperature) {
   if (window < 1 || !(temperature > 0) || !std::isfinite(temperature))
     throw std::invalid_argument("time-contrastive term: need window >= 1 and a finite temperature > 0");
 }
+
+}  // namespace
 
 torch::Tensor time_contrastive_loss(const torch::Tensor& e, int window, double temperature) {
   check_time_contrastive(window, temperature);

@@ -101,9 +101,6 @@ torch::Tensor demo_anchored_loss(const RaplModel& model, const DatasetFeatures& 
 /// have a negative (T <= window + 1).
 torch::Tensor time_contrastive_loss(const torch::Tensor& embedded, int window, double temperature);
 
-/// @throws std::invalid_argument unless window >= 1 and temperature is finite and > 0.
-void check_time_contrastive(int window, double temperature);
-
 /// The untrained baseline: standardised backbone features, identity head.
 RaplModel pretrained_ot_model(const DatasetFeatures& features, const TorchOtParams& ot);
 
