@@ -139,6 +139,7 @@ int main(int argc, char** argv) {
   intervals_us.reserve(1 << 16);
   cpu_us.reserve(1 << 16);
   std::int64_t next = t_start, last_wake = 0, t_active = -1, t_enabled_since = -1, boot_us = -1;
+  std::int64_t max_lag = 0;  // how far the loop fell behind its SYNC schedule (a machine too slow or stalled)
   double max_tracking = 0, max_following = 0;
   int quick_stops = 0, recoveries = 0;
   std::uint64_t worst_latency = 0;
@@ -149,6 +150,7 @@ int main(int argc, char** argv) {
     next += period_us;
     sleep_until_us(next);
     const std::int64_t now = mono_us();
+    max_lag = std::max(max_lag, now - next);
     if (last_wake > 0 && arm.lifecycle() == cia402::Lifecycle::kActive) intervals_us.push_back(static_cast<double>(now - last_wake));
     last_wake = now;
     const std::int64_t cpu0 = thread_cpu_ns();
@@ -241,6 +243,7 @@ int main(int argc, char** argv) {
   rep.kv("period_jitter_us_p50", percentile(jitter, 0.5));
   rep.kv("period_jitter_us_p99", percentile(jitter, 0.99));
   rep.kv("period_jitter_us_max", jitter.empty() ? 0 : *std::max_element(jitter.begin(), jitter.end()));
+  rep.kv("schedule_lag_us_max", max_lag);
   rep.kv("cpu_us_per_cycle_p50", percentile(cpu_us, 0.5));
   rep.kv("cpu_us_per_cycle_p99", percentile(cpu_us, 0.99));
   const auto& c = arm.bus_counters();

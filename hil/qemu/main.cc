@@ -14,12 +14,12 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "hil/qemu/capture_check.h"
+#include "hil/qemu/verdict.h"
 
 namespace fs = std::filesystem;
 
@@ -31,25 +31,6 @@ std::string slurp(const fs::path& p) {
   ss << in.rdbuf();
   return ss.str();
 }
-
-std::string report_value(const std::string& report, const std::string& key) {
-  std::istringstream in(report);
-  std::string line;
-  while (std::getline(in, line))
-    if (line.rfind(key + "=", 0) == 0) return line.substr(key.size() + 1);
-  return "";
-}
-
-// Expectations whose failure under emulation is a matter of speed, not of protocol or safety
-// logic: a stall of the emulated machine shows up as a quick stop for a heartbeat or a PDO that
-// came late, or as a tracking error.
-// came late, as a tracking error, or as fewer SYNC cycles than real time allows. They are
-// tolerated only when rapl-arm itself saw a stall (its loop woke >= 20 ms late, or a heartbeat /
-// PDO / following-error reaction the scenario did not inject).
-const std::set<std::string> kTimingKeys = {"quick_stops", "max_tracking_error_rad", "boot_ms", "log_sync",
-                                           "log_tpdo",    "causes",                 "recoveries"};
-const std::set<std::string> kStallCauses = {"heartbeat-lost", "pdo-timeout", "following-error"};
-constexpr double kStallUs = 20000;
 
 // A log cut by SIGKILL (a scenario timeout) may end in half a line: parse the whole lines.
 bool load_log(const fs::path& p, rapl::can::CandumpLog* log, bool* truncated, std::string* error) {
@@ -113,7 +94,7 @@ int main(int argc, char** argv) {
       std::printf("  bus: no runtime log: %s\n", own.empty() ? "rapl-hil-*.candump missing" : error.c_str());
     } else {
       rapl::hil::CaptureCheckOptions o;
-      o.allowed_missing = std::strtoull(report_value(report, "rx_overflows").c_str(), nullptr, 10);
+      o.allowed_missing = std::strtoull(rapl::hil::report_value(report, "rx_overflows").c_str(), nullptr, 10);
       o.runtime_log_cut = own_cut || report.empty();
       const rapl::hil::CaptureCheck r = rapl::hil::check_capture(capture, runtime, o);
       bus_pass = r.ok;
@@ -138,22 +119,16 @@ int main(int argc, char** argv) {
       }
     }
     const bool scenario_pass = out.find("\nPASS " + name + "\n") != std::string::npos || out.rfind("PASS " + name + "\n", 0) == 0;
-    // Timing only: every failed expectation is one of kTimingKeys (a timeout leaves no report:
-    // then every key is missing), and rapl-arm saw a stall it was not asked to cause.
-    bool timing_only = !scenario_pass && !failed_keys.empty();
-    if (!timed_out)
-      for (const auto& k : failed_keys) timing_only &= kTimingKeys.count(k) > 0;
-    const std::string causes = report_value(report, "causes");
+    const std::string causes = rapl::hil::report_value(report, "causes");
     const std::string arm_log = [&] {
       for (const auto& e : fs::directory_iterator(sd))
         if (e.path().string().size() > 8 && e.path().string().rfind(".arm.log") == e.path().string().size() - 8)
           return slurp(e.path());
       return std::string();
     }();
-    bool stall = std::strtod(report_value(report, "period_jitter_us_max").c_str(), nullptr) >= kStallUs;
-    for (const auto& c : kStallCauses)
-      if (arm_log.find("cause=" + c) != std::string::npos && out.find("contains " + c) == std::string::npos) stall = true;
-    timing_only &= stall;
+    // Timing only: every failed expectation is a timing one (hil/qemu/verdict.h) and rapl-arm saw
+    // the emulated machine fall behind real time in a way the scenario did not cause.
+    const bool timing_only = !scenario_pass && rapl::hil::timing_only_failure(failed_keys, timed_out, report, arm_log, out);
     std::string verdict;
     if (scenario_pass) {
       verdict = "PASS";

@@ -2,6 +2,8 @@
 # Unit: the capture check on hand-made logs (every way the bus can be wrong is caught).
 rapl_add_test(NAME hil_qemu_capture_check_test SOURCES capture_check_test.cc LIBS rapl_hil_qemu_check
   LABELS unit TIMEOUT 30)
+# Unit: which failed scenarios count as emulation timing.
+rapl_add_test(NAME hil_qemu_verdict_test SOURCES verdict_test.cc LIBS rapl_hil_qemu_check LABELS unit TIMEOUT 30)
 # qemu: boots Debian's kernel under TCG, runs the scenario suite on vcan0 with candump recording
 # the bus, then checks every capture against rapl-arm's own frame log. Alone on the machine
 # (RUN_SERIAL): the scenarios run in real time inside an emulator.
