@@ -71,6 +71,7 @@ void add_learn_commands(CLI::App& app, int* /*status*/) {
   struct TrainArgs {
     fs::path data, prefs, backbone, out, demos;
     learn::RaplTrainOptions options;
+    bool last_stage = false;
     bool quiet = false;
   };
   auto t = std::make_shared<TrainArgs>();
@@ -101,6 +102,10 @@ void add_learn_commands(CLI::App& app, int* /*status*/) {
   rapl_cmd->add_option("--demo-weight", t->options.demo_weight,
                        "weight of the demo-anchored term: the triplets' orderings with the closest demo as anchor")
       ->capture_default_str();
+  rapl_cmd->add_flag("--last-stage", t->last_stage,
+                     "also train the backbone's last stage (the rapl-last-stage variant, on cached last-stage input maps)");
+  rapl_cmd->add_option("--last-stage-lr", t->options.last_stage_learning_rate, "Adam learning rate of the last stage")
+      ->capture_default_str();
   rapl_cmd->add_option("--seed", t->options.seed, "seed")->capture_default_str();
   rapl_cmd->add_flag("-q,--quiet", t->quiet, "no progress line");
   rapl_cmd->callback([t] {
@@ -109,16 +114,16 @@ void add_learn_commands(CLI::App& app, int* /*status*/) {
       throw std::runtime_error("--demo-weight " + std::to_string(t->options.demo_weight) + " needs --demos");
     t->options.progress = !t->quiet;
     auto backbone = graph::load_backbone_any(t->backbone);
-    const auto features = learn::dataset_features(t->data, *backbone, !t->quiet);
+    const auto features = learn::dataset_features(t->data, *backbone, !t->quiet, t->last_stage);
     const auto triplets = prefs::read_preferences(t->prefs);
     prefs::check_against(triplets, features.manifest, t->prefs);
     learn::RaplTrainHistory h;
     std::vector<torch::Tensor> demo_features;
     if (!t->demos.empty()) {
-      const auto demos = learn::dataset_features(t->demos, *backbone, !t->quiet);
+      const auto demos = learn::dataset_features(t->demos, *backbone, !t->quiet, t->last_stage);
       for (const auto& e : demos.episodes) demo_features.push_back(e.features);
     }
-    learn::RaplModel model = learn::train_rapl(features, triplets, t->options, &h, demo_features);
+    learn::RaplModel model = learn::train_rapl(features, triplets, t->options, &h, demo_features, backbone.get());
     model.backbone_file = t->backbone.string();
     learn::save_model(model, t->out);
     std::printf("wrote %s: %zu training / %zu validation triplets, best epoch %d, "
@@ -150,13 +155,14 @@ void add_learn_commands(CLI::App& app, int* /*status*/) {
   reward->callback([r] {
     const learn::RaplModel model = learn::load_model(r->model);
     auto backbone = graph::load_backbone_any(r->backbone.empty() ? fs::path(model.backbone_file) : r->backbone);
-    const auto demos = learn::dataset_features(r->demos, *backbone, false);
+    const bool maps = model.last_stage != nullptr;  // the last-stage variant takes the last stage's input
+    const auto demos = learn::dataset_features(r->demos, *backbone, false, maps);
     learn::check_backbone(model, demos);
     std::vector<torch::Tensor> demo_features;
     for (const auto& e : demos.episodes) demo_features.push_back(e.features);
     const auto frames = data::read_video(r->video, demos.manifest.width, demos.manifest.height);
     int demo = -1;
-    const torch::Tensor rew = learn::ot_reward(model, learn::extract_features(*backbone, frames), demo_features, &demo);
+    const torch::Tensor rew = learn::ot_reward(model, learn::extract_features(*backbone, frames, 64, maps), demo_features, &demo);
     const std::string& demo_id = demos.episodes[static_cast<std::size_t>(demo)].id;
     if (r->json) {
       std::printf("{\"video\":\"%s\",\"demo\":\"%s\",\"reward\":[", r->video.c_str(), demo_id.c_str());
@@ -196,6 +202,10 @@ void add_learn_commands(CLI::App& app, int* /*status*/) {
   eval->add_option("--time-window", e->rapl.time_window, "RAPL time-contrastive window (rapl train rapl --time-window)")
       ->capture_default_str();
   eval->add_option("--demo-weight", e->rapl.demo_weight, "RAPL demo-anchored term weight (rapl train rapl --demo-weight)")
+      ->capture_default_str();
+  eval->add_flag("--last-stage", e->last_stage,
+                 "also train and score rapl-last-stage (RAPL with the backbone's last stage trained too)");
+  eval->add_option("--last-stage-lr", e->rapl.last_stage_learning_rate, "Adam learning rate of rapl-last-stage's last stage")
       ->capture_default_str();
   eval->add_option("--out", *report_dir, "report folder to write (must not exist)")->required();
   eval->add_flag("-q,--quiet", *equiet, "no progress lines");

@@ -80,10 +80,21 @@ ExportReport export_artifact(const ExportOptions& o) {
                              backbone->topology() + " (digest " + std::to_string(learn::weights_digest(*backbone)) + ")");
   }
 
+  // The last-stage variant (rapl-last-stage): the encoder is the backbone with the model's
+  // trained last stage; the model takes the frozen backbone's last-stage input maps.
+  const bool maps = model.last_stage != nullptr;
+  std::shared_ptr<learn::Backbone> encoder = backbone;
+  if (maps) {
+    encoder = graph::load_backbone_any(backbone_file);
+    torch::NoGradGuard no_grad;
+    auto mine = learn::last_stage_tensors(*encoder);
+    for (const auto& [name, t] : learn::last_stage_tensors(*model.last_stage)) mine.at(name).copy_(t);
+    encoder->eval();
+  }
   // Backbone + standardisation + head as one float graph.
-  const graph::FloatGraph* imported = graph::graph_of(*backbone);  // an ONNX backbone is a graph already
+  const graph::FloatGraph* imported = graph::graph_of(*encoder);  // an ONNX backbone is a graph already
   graph::FloatGraph g = imported ? *imported
-                                 : graph::to_float_graph(*backbone, static_cast<std::uint32_t>(calib_manifest.height),
+                                 : graph::to_float_graph(*encoder, static_cast<std::uint32_t>(calib_manifest.height),
                                                          static_cast<std::uint32_t>(calib_manifest.width));
   {
     const torch::Tensor w = (model.weight * model.inv_std.unsqueeze(0)).to(torch::kFloat32);
@@ -94,7 +105,7 @@ ExportReport export_artifact(const ExportOptions& o) {
 
   // Calibration, and the check that the graph is the trainer's embedding.
   const std::vector<cv::Mat> frames = calibration_frames(o.calib_data, o.calib_frames, o.seed);
-  const torch::Tensor torch_emb = model.embed(learn::extract_features(*backbone, frames));
+  const torch::Tensor torch_emb = model.embed(learn::extract_features(*backbone, frames, 64, maps)).detach();
   graph::FloatExecutor ex(g);
   RangeObserver observer(ex.graph(), o.seed ^ 0x9e3779b97f4a7c15ull);
   double graph_min_cos = 1.0;
@@ -121,7 +132,7 @@ ExportReport export_artifact(const ExportOptions& o) {
   a.graph = quantize_graph(ex.graph(), ranges);
 
   // Reference set: the trainer's float embedding of every demo.
-  const learn::DatasetFeatures demo_features = learn::dataset_features(o.demos, *backbone, o.progress);
+  const learn::DatasetFeatures demo_features = learn::dataset_features(o.demos, *backbone, o.progress, maps);
   learn::check_backbone(model, demo_features);
   std::vector<std::vector<float>> demos;
   int longest = 0;

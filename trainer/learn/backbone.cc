@@ -61,12 +61,17 @@ class ResNet : public Backbone {
       in = widths[i];
     }
   }
-  torch::Tensor forward(torch::Tensor x) override {
+  torch::Tensor forward(torch::Tensor x) override { return forward_last_stage(forward_to_last_stage(x)); }
+  torch::Tensor forward_to_last_stage(torch::Tensor x) override {
     x = torch::relu(bn1_(conv1_(x)));
     x = torch::max_pool2d(x, 3, 2, 1);
-    for (auto& layer : layers_) x = layer->forward(x);
-    return torch::adaptive_avg_pool2d(x, {1, 1}).flatten(1);
+    for (std::size_t i = 0; i + 1 < layers_.size(); ++i) x = layers_[i]->forward(x);
+    return x;
   }
+  torch::Tensor forward_last_stage(torch::Tensor x) override {
+    return torch::adaptive_avg_pool2d(layers_.back()->forward(x), {1, 1}).flatten(1);
+  }
+  std::string last_stage_prefix() const override { return "layer" + std::to_string(layers_.size()) + "."; }
   std::string topology() const override { return topology_; }
   int feature_dim() const override { return feature_dim_; }
 
@@ -102,6 +107,17 @@ std::uint64_t fnv1a(const void* data, std::size_t n, std::uint64_t h) {
 }
 
 }  // namespace
+
+namespace {
+[[noreturn]] void no_last_stage(const Backbone& b) {
+  throw std::invalid_argument("backbone " + b.topology() +
+                              " has no last stage to train (the last-stage variant needs small-resnet or resnet18)");
+}
+}  // namespace
+
+torch::Tensor Backbone::forward_to_last_stage(torch::Tensor) { no_last_stage(*this); }
+torch::Tensor Backbone::forward_last_stage(torch::Tensor) { no_last_stage(*this); }
+std::string Backbone::last_stage_prefix() const { no_last_stage(*this); }
 
 std::vector<std::string> backbone_topologies() { return {"small-resnet", "resnet18"}; }
 
@@ -209,7 +225,8 @@ torch::Tensor frames_to_tensor(const std::vector<cv::Mat>& bgr_frames) {
   return out.flip({3}).permute({0, 3, 1, 2}).to(torch::kFloat32).div_(255.0).contiguous();
 }
 
-torch::Tensor extract_features(Backbone& backbone, const std::vector<cv::Mat>& bgr_frames, int batch) {
+torch::Tensor extract_features(Backbone& backbone, const std::vector<cv::Mat>& bgr_frames, int batch,
+                               bool last_stage_input) {
   torch::NoGradGuard no_grad;
   const bool was_training = backbone.is_training();
   backbone.eval();
@@ -218,10 +235,31 @@ torch::Tensor extract_features(Backbone& backbone, const std::vector<cv::Mat>& b
     const std::size_t end = std::min(bgr_frames.size(), i + static_cast<std::size_t>(batch));
     std::vector<cv::Mat> chunk(bgr_frames.begin() + static_cast<long>(i),
                                bgr_frames.begin() + static_cast<long>(end));
-    parts.push_back(backbone.forward(frames_to_tensor(chunk)));
+    const torch::Tensor images = frames_to_tensor(chunk);
+    parts.push_back(last_stage_input ? backbone.forward_to_last_stage(images).flatten(1) : backbone.forward(images));
   }
   backbone.train(was_training);
   return torch::cat(parts, 0);
+}
+
+std::map<std::string, torch::Tensor> last_stage_tensors(Backbone& backbone) {
+  std::map<std::string, torch::Tensor> out;
+  const std::string prefix = backbone.last_stage_prefix();
+  for (auto& [name, t] : named_tensors(backbone))
+    if (name.rfind(prefix, 0) == 0) out.emplace(name, t);
+  return out;
+}
+
+std::shared_ptr<Backbone> copy_last_stage(Backbone& backbone) {
+  backbone.last_stage_prefix();  // throws for a backbone without one
+  auto copy = make_backbone(backbone.topology(), 0);
+  {
+    torch::NoGradGuard no_grad;
+    auto mine = last_stage_tensors(*copy);
+    for (const auto& [name, t] : last_stage_tensors(backbone)) mine.at(name).copy_(t);
+  }
+  copy->eval();
+  return copy;
 }
 
 }  // namespace rapl::learn

@@ -27,7 +27,17 @@ namespace rapl::learn {
 
 class Backbone : public torch::nn::Module {
  public:
+  /// forward(images) == forward_last_stage(forward_to_last_stage(images)).
   virtual torch::Tensor forward(torch::Tensor images) = 0;
+  /// The network up to the input of its last stage: N x C x H x W maps (small-resnet at 112 x
+  /// 112: 64 x 7 x 7). RAPL's last-stage variant caches these and trains the last stage.
+  /// The three last-stage members exist for small-resnet and resnet18; other backbones (an
+  /// imported ONNX graph) throw std::invalid_argument.
+  virtual torch::Tensor forward_to_last_stage(torch::Tensor images);
+  /// The last stage and the global average pool: N x C x H x W maps -> N x feature_dim.
+  virtual torch::Tensor forward_last_stage(torch::Tensor maps);
+  /// The name prefix of the last stage's tensors in named_tensors ("layer4.").
+  virtual std::string last_stage_prefix() const;
   virtual std::string topology() const = 0;
   virtual int feature_dim() const = 0;
 };
@@ -55,7 +65,15 @@ std::uint64_t weights_digest(Backbone& backbone);
 torch::Tensor frames_to_tensor(const std::vector<cv::Mat>& bgr_frames);
 
 /// Features of many frames in eval mode without gradients, in batches. Rows follow the input.
+/// With last_stage_input, the last stage's input maps instead, flattened: N x (C*H*W).
 torch::Tensor extract_features(Backbone& backbone, const std::vector<cv::Mat>& bgr_frames,
-                               int batch = 64);
+                               int batch = 64, bool last_stage_input = false);
+
+/// A copy of `backbone` (same topology) with its last stage's weights; the other stages keep a
+/// fixed initialisation and are not used. In eval mode (BatchNorm uses its running statistics),
+/// its parameters are trainable: RAPL's last-stage variant trains this copy.
+std::shared_ptr<Backbone> copy_last_stage(Backbone& backbone);
+/// The last stage's parameters (trainable) and buffers, by name, of a backbone.
+std::map<std::string, torch::Tensor> last_stage_tensors(Backbone& backbone);
 
 }  // namespace rapl::learn

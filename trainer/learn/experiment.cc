@@ -85,6 +85,7 @@ std::string method_color(const std::string& method) {
   if (method == "tcc") return "#66ccee";
   if (method == "rapl") return "#ee6677";
   if (method == "rlhf") return "#228833";
+  if (method == "rapl-last-stage") return "#aa3377";
   if (method == "ceiling:oracle-embedding-ot") return "#999999";
   if (method == "ceiling:linear-probe") return "#555555";
   return "#aa3377";
@@ -173,6 +174,19 @@ ExperimentResult run_experiment(const ExperimentOptions& o) {
     train_demo_feats.clear();
     for (const auto& e : dataset_features(o.demos, *backbone, o.progress).episodes) train_demo_feats.push_back(e.features);
   }
+  // The last-stage variant's inputs: the same datasets as the last stage's input maps.
+  DatasetFeatures train_maps, eval_maps;
+  std::vector<torch::Tensor> demo_maps, train_demo_maps;
+  if (o.last_stage) {
+    train_maps = dataset_features(o.data, *backbone, o.progress, true);
+    eval_maps = o.eval_data.empty() ? train_maps : dataset_features(eval_dir, *backbone, o.progress, true);
+    for (const auto& e : dataset_features(eval_demo_dir, *backbone, o.progress, true).episodes) demo_maps.push_back(e.features);
+    train_demo_maps = demo_maps;
+    if (o.rapl.demo_weight > 0 && eval_demo_dir != o.demos) {
+      train_demo_maps.clear();
+      for (const auto& e : dataset_features(o.demos, *backbone, o.progress, true).episodes) train_demo_maps.push_back(e.features);
+    }
+  }
   result.videos = pick_report_videos(eval.manifest, heldout, gt);
   const auto add_curves = [&](const std::string& method, int triplets, const RewardFn& fn) {
     for (auto& v : result.videos) v.curves.push_back({method, triplets, fn(v.id, eval.at(v.id).features)});
@@ -236,7 +250,7 @@ ExperimentResult run_experiment(const ExperimentOptions& o) {
     if (n > static_cast<int>(all_triplets.size()))
       throw std::runtime_error(o.prefs.string() + " has " + std::to_string(all_triplets.size()) +
                                " triplets; the sweep asks for " + std::to_string(n));
-    std::vector<MethodScore> rapl_scores, rlhf_scores;
+    std::vector<MethodScore> rapl_scores, rlhf_scores, last_stage_scores;
     for (int s = 0; s < o.seeds; ++s) {
       const std::uint64_t seed = mix_seed(o.seed, static_cast<std::uint64_t>(n) * 1000 + s);
       Rng rng(seed);
@@ -256,6 +270,13 @@ ExperimentResult run_experiment(const ExperimentOptions& o) {
         add_curves("rapl", n, rapl_reward);
         add_model_couplings("rapl", n, m);
       }
+      if (o.last_stage) {
+        const RaplModel ls = train_rapl(train_maps, subset, ro, nullptr, train_demo_maps, backbone.get());
+        const RewardFn ls_reward = [&](const std::string& id, const torch::Tensor&) {
+          return to_vector(ot_reward(ls, eval_maps.at(id).features, demo_maps, nullptr)); };
+        last_stage_scores.push_back(score_method("rapl-last-stage", ls_reward, eval, heldout, gt, heldout_triplets));
+        if (figures) add_curves("rapl-last-stage", n, ls_reward);
+      }
       RlhfTrainOptions lo_opts = o.rlhf;
       lo_opts.seed = seed;
       lo_opts.progress = false;
@@ -270,6 +291,7 @@ ExperimentResult run_experiment(const ExperimentOptions& o) {
                      rapl_scores.back().rho_mean, rlhf_scores.back().rho_mean);
     }
     result.rows.push_back(summarise("rapl", n, rapl_scores));
+    if (o.last_stage) result.rows.push_back(summarise("rapl-last-stage", n, last_stage_scores));
     result.rows.push_back(summarise("rlhf", n, rlhf_scores));
   }
   for (auto& v : result.videos)  // the ceiling last, after the methods
@@ -294,6 +316,7 @@ void write_experiment_report(const ExperimentResult& r, const ExperimentOptions&
   j["rapl_demo_weight"] = o.rapl.demo_weight;
   j["rapl_frame_weight"] = o.rapl.frame_weight;
   j["rapl_time_weight"] = o.rapl.time_weight;
+  if (o.last_stage) j["rapl_last_stage_learning_rate"] = o.rapl.last_stage_learning_rate;
   j["rapl_time_window"] = o.rapl.time_window;
   j["rows"] = nlohmann::ordered_json::array();
   for (const auto& row : r.rows) {
@@ -330,7 +353,7 @@ void write_experiment_report(const ExperimentResult& r, const ExperimentOptions&
   std::vector<Figure> figures;
   {
     std::vector<report::Series> series;
-    for (const char* method : {"rapl", "rlhf"}) {
+    for (const char* method : {"rapl", "rapl-last-stage", "rlhf"}) {
       report::Series s{method, {}, {}, {}, method_color(method)};
       for (const auto& row : r.rows)
         if (row.method == method) {

@@ -26,6 +26,9 @@ struct ExperimentOptions {
   std::uint64_t seed = 0;
   int heldout_triplets = 300;
   RaplTrainOptions rapl;
+  /// Also train and score the last-stage variant ("rapl-last-stage": the backbone's last stage
+  /// trained with the head, on cached last-stage input maps) beside RAPL, same triplets and seeds.
+  bool last_stage = false;
   RlhfTrainOptions rlhf;
   TccTrainOptions tcc;
   bool progress = true;

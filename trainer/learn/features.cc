@@ -88,13 +88,24 @@ std::uint64_t frame_hash(const cv::Mat& frame) {
   return h;
 }
 
-DatasetFeatures dataset_features(const fs::path& dataset, Backbone& backbone, bool progress) {
+DatasetFeatures dataset_features(const fs::path& dataset, Backbone& backbone, bool progress, bool last_stage_input) {
   DatasetFeatures out;
   out.manifest = data::read_manifest(dataset);
   out.topology = backbone.topology();
   out.digest = weights_digest(backbone);
   out.dim = backbone.feature_dim();
-  const fs::path cache_file = dataset / "features" / (out.topology + "-" + hex(out.digest) + ".feat");
+  out.last_stage_input = last_stage_input;
+  if (last_stage_input) {  // the maps' shape at this dataset's resolution
+    torch::NoGradGuard no_grad;
+    const bool was_training = backbone.is_training();
+    backbone.eval();
+    const torch::Tensor maps = backbone.forward_to_last_stage(torch::zeros({1, 3, out.manifest.height, out.manifest.width}));
+    backbone.train(was_training);
+    out.map_shape = {maps.size(1), maps.size(2), maps.size(3)};
+    out.dim = static_cast<int>(maps[0].numel());
+  }
+  const fs::path cache_file = dataset / "features" /
+                              (out.topology + "-" + hex(out.digest) + (last_stage_input ? "-last-stage-input" : "") + ".feat");
   const auto cache = read_cache(cache_file, out.digest, out.dim);
 
   std::string bytes(kMagic, 8);
@@ -116,7 +127,7 @@ DatasetFeatures dataset_features(const fs::path& dataset, Backbone& backbone, bo
                                {static_cast<long>(frames.size()), out.dim}, torch::kFloat32)
                   .clone();
     } else {
-      feats = extract_features(backbone, frames).contiguous();
+      feats = extract_features(backbone, frames, 64, last_stage_input).contiguous();
       out.computed_frames += frames.size();
     }
     const torch::Tensor finite = torch::isfinite(feats).all(1);

@@ -49,9 +49,25 @@ std::pair<torch::Tensor, torch::Tensor> distances(const RaplModel& m, const Data
     anchors.push_back(&f.at(t.anchor).features);
     others.push_back(&f.at(t.farther).features);
   }
+  const long n = static_cast<long>(ts.size());
+  if (m.last_stage) {  // the last stage is the cost: each video through it once
+    std::map<const torch::Tensor*, long> index;
+    std::vector<const torch::Tensor*> unique;
+    std::vector<long> ai, oi;
+    for (std::size_t i = 0; i < anchors.size(); ++i)
+      for (auto [p, idx] : {std::pair{anchors[i], &ai}, std::pair{others[i], &oi}}) {
+        const auto it = index.emplace(p, static_cast<long>(unique.size())).first;
+        if (it->second == static_cast<long>(unique.size())) unique.push_back(p);
+        idx->push_back(it->second);
+      }
+    const Batch u = stack(unique);
+    const torch::Tensor e = m.embed(u.x), a = torch::tensor(ai), o = torch::tensor(oi);
+    const TorchOtResult r = entropic_ot(e.index_select(0, a), e.index_select(0, o), m.ot, u.len.index_select(0, a),
+                                        u.len.index_select(0, o));
+    return {r.total_cost.narrow(0, 0, n), r.total_cost.narrow(0, n, n)};
+  }
   const Batch a = stack(anchors), o = stack(others);
   const TorchOtResult r = entropic_ot(m.embed(a.x), m.embed(o.x), m.ot, a.len, o.len);
-  const long n = static_cast<long>(ts.size());
   return {r.total_cost.narrow(0, 0, n), r.total_cost.narrow(0, n, n)};
 }
 
@@ -100,10 +116,11 @@ void check_ids(const DatasetFeatures& f, const std::vector<prefs::Triplet>& ts) 
   check_finite(f);
 }
 
-// Standardisation statistics over every frame of the training episodes.
+// Standardisation statistics over every frame of the training episodes (of what the head sees).
 void fit_standardisation(RaplModel& m, const DatasetFeatures& f, const std::vector<std::string>& ids) {
+  torch::NoGradGuard no_grad;
   std::vector<torch::Tensor> rows;
-  for (const auto& id : ids) rows.push_back(f.at(id).features);
+  for (const auto& id : ids) rows.push_back(m.pooled(f.at(id).features));
   const torch::Tensor all = torch::cat(rows, 0);
   m.mean = all.mean(0);
   m.inv_std = 1.0 / (all.std(0) + 1e-6);
@@ -138,8 +155,16 @@ void check_finite(const DatasetFeatures& f) {
   }
 }
 
+torch::Tensor RaplModel::pooled(const torch::Tensor& x) const {
+  if (!last_stage) return x;
+  std::vector<long> shape(x.sizes().begin(), x.sizes().end());
+  const torch::Tensor y = last_stage->forward_last_stage(x.reshape({-1, map_shape.at(0), map_shape.at(1), map_shape.at(2)}));
+  shape.back() = y.size(1);
+  return y.reshape(shape);
+}
+
 torch::Tensor RaplModel::embed(const torch::Tensor& features) const {
-  return torch::nn::functional::linear((features - mean) * inv_std, weight, bias);
+  return torch::nn::functional::linear((pooled(features) - mean) * inv_std, weight, bias);
 }
 
 void save_model(const RaplModel& m, const std::filesystem::path& file) {
@@ -155,6 +180,10 @@ void save_model(const RaplModel& m, const std::filesystem::path& file) {
   a.write("inv_std", m.inv_std);
   a.write("weight", m.weight.detach());
   a.write("bias", m.bias.detach());
+  if (m.last_stage) {
+    a.write("rapl.model.map_shape", torch::tensor(m.map_shape));
+    for (const auto& [name, t] : last_stage_tensors(*m.last_stage)) a.write("last_stage." + name, t.detach());
+  }
   std::ostringstream bytes;
   a.save_to(bytes);
   io::write_file_atomic(file, bytes.str());
@@ -185,10 +214,40 @@ RaplModel load_model(const std::filesystem::path& file) {
     if (!a.try_read(key, *t)) throw std::runtime_error(file.string() + ": missing tensor '" + key + "'");
   if (m.weight.dim() != 2 || m.weight.size(1) != m.mean.size(0) || m.bias.size(0) != m.weight.size(0))
     throw std::runtime_error(file.string() + ": inconsistent head shapes");
+  torch::Tensor map_shape;
+  if (a.try_read("rapl.model.map_shape", map_shape)) {  // the last-stage variant
+    if (map_shape.numel() != 3 || (map_shape < 1).any().item<bool>())
+      throw std::runtime_error(file.string() + ": bad last-stage input shape");
+    for (long i = 0; i < 3; ++i) m.map_shape.push_back(map_shape[i].item<long>());
+    try {
+      m.last_stage = make_backbone(m.backbone_topology, 0);
+    } catch (const std::invalid_argument& e) {
+      throw std::runtime_error(file.string() + ": " + e.what());
+    }
+    torch::NoGradGuard no_grad;
+    for (auto& [name, t] : last_stage_tensors(*m.last_stage)) {
+      torch::Tensor v;
+      if (!a.try_read("last_stage." + name, v)) throw std::runtime_error(file.string() + ": missing tensor 'last_stage." + name + "'");
+      if (v.sizes() != t.sizes())
+        throw std::runtime_error(file.string() + ": tensor 'last_stage." + name + "' has shape " + c10::str(v.sizes()) +
+                                 ", expected " + c10::str(t.sizes()));
+      t.copy_(v);
+    }
+    for (auto& p : m.last_stage->parameters()) p.set_requires_grad(false);
+    m.last_stage->eval();
+    if (m.mean.size(0) != m.last_stage->feature_dim())
+      throw std::runtime_error(file.string() + ": inconsistent head shapes");
+  }
   return m;
 }
 
 void check_backbone(const RaplModel& m, const DatasetFeatures& f) {
+  if (static_cast<bool>(m.last_stage) != f.last_stage_input)
+    throw std::runtime_error(m.last_stage ? "the model trains the backbone's last stage (rapl-last-stage) and needs the "
+                                            "last stage's input maps, not pooled features"
+                                          : "the model takes pooled backbone features, not the last stage's input maps");
+  if (m.last_stage && std::vector<long>(m.map_shape) != f.map_shape)
+    throw std::runtime_error("the model's last stage takes maps of another shape than these features (another resolution?)");
   if (m.backbone_topology != f.topology || m.backbone_digest != f.digest)
     throw std::runtime_error("the model was trained on backbone " + m.backbone_topology +
                              " (weights " + std::to_string(m.backbone_digest) + ") but the features come from " +
@@ -197,6 +256,7 @@ void check_backbone(const RaplModel& m, const DatasetFeatures& f) {
 }
 
 RaplModel pretrained_ot_model(const DatasetFeatures& f, const TorchOtParams& ot) {
+  if (f.last_stage_input) throw std::invalid_argument("pretrained-ot takes pooled backbone features");
   RaplModel m;
   m.method = "pretrained-ot";
   m.backbone_topology = f.topology;
@@ -213,8 +273,14 @@ RaplModel pretrained_ot_model(const DatasetFeatures& f, const TorchOtParams& ot)
 
 RaplModel train_rapl(const DatasetFeatures& f, const std::vector<prefs::Triplet>& triplets,
                      const RaplTrainOptions& o, RaplTrainHistory* history,
-                     const std::vector<torch::Tensor>& demo_features) {
+                     const std::vector<torch::Tensor>& demo_features, Backbone* backbone) {
   check_ids(f, triplets);
+  if (f.last_stage_input && !backbone)
+    throw std::invalid_argument("training the last stage needs the backbone the features came from");
+  if (f.last_stage_input && (backbone->topology() != f.topology || weights_digest(*backbone) != f.digest))
+    throw std::invalid_argument("the backbone is not the one these last-stage input features came from");
+  if (o.last_stage_learning_rate < 0 || !std::isfinite(o.last_stage_learning_rate))
+    throw std::invalid_argument("last-stage learning rate must be finite and >= 0");
   if (o.demo_weight < 0 || !std::isfinite(o.demo_weight))
     throw std::invalid_argument("demo weight must be finite and >= 0");
   if (o.frame_weight < 0 || !std::isfinite(o.frame_weight))
@@ -234,6 +300,12 @@ RaplModel train_rapl(const DatasetFeatures& f, const std::vector<prefs::Triplet>
   if (triplets.size() < 2) throw std::runtime_error("need at least 2 triplets to train");
   if (o.embedding_dim < 1 || o.embedding_dim > f.dim)
     throw std::invalid_argument("embedding dim must be in [1, feature dim " + std::to_string(f.dim) + "]");
+  RaplModel m;
+  if (f.last_stage_input) {  // before seeding: copy_last_stage builds a backbone from its own seed
+    m.method = "rapl-last-stage";
+    m.last_stage = copy_last_stage(*backbone);
+    m.map_shape = f.map_shape;
+  }
   torch::manual_seed(static_cast<std::int64_t>(o.seed & 0x7FFFFFFFFFFFFFFFULL));
   Rng rng(o.seed);
 
@@ -244,7 +316,6 @@ RaplModel train_rapl(const DatasetFeatures& f, const std::vector<prefs::Triplet>
   const std::vector<prefs::Triplet> val(shuffled.begin(), shuffled.begin() + static_cast<long>(n_val));
   std::vector<prefs::Triplet> train(shuffled.begin() + static_cast<long>(n_val), shuffled.end());
 
-  RaplModel m;
   m.backbone_topology = f.topology;
   m.backbone_digest = f.digest;
   // The loss's OT may be sharper than the reward's (loss_epsilon); the model keeps the reward's.
@@ -257,8 +328,9 @@ RaplModel train_rapl(const DatasetFeatures& f, const std::vector<prefs::Triplet>
   // Initialise the head at the PCA projection of the standardised training frames, so it starts
   // from the backbone's own geometry, and keep it near it.
   {
+    torch::NoGradGuard no_grad;
     std::vector<torch::Tensor> rows;
-    for (const auto& id : seen) rows.push_back((f.at(id).features - m.mean) * m.inv_std);
+    for (const auto& id : seen) rows.push_back((m.pooled(f.at(id).features) - m.mean) * m.inv_std);
     const torch::Tensor z = torch::cat(rows, 0);
     const auto svd = torch::linalg::svd(z - z.mean(0), false, c10::nullopt);
     m.weight = std::get<2>(svd).narrow(0, 0, o.embedding_dim).clone();
@@ -305,7 +377,34 @@ RaplModel train_rapl(const DatasetFeatures& f, const std::vector<prefs::Triplet>
   };
   m.weight.set_requires_grad(true);
   m.bias.set_requires_grad(true);
-  torch::optim::Adam opt({m.weight, m.bias}, torch::optim::AdamOptions(o.learning_rate));
+  std::vector<torch::optim::OptimizerParamGroup> groups;
+  groups.emplace_back(std::vector<torch::Tensor>{m.weight, m.bias},
+                      std::make_unique<torch::optim::AdamOptions>(o.learning_rate));
+  // The last stage's parameters (BatchNorm running statistics stay as pre-trained) and their
+  // pre-trained values, which the anchor term pulls them towards.
+  std::vector<torch::Tensor> stage, stage0;
+  if (m.last_stage) {
+    for (auto& p : m.last_stage->named_parameters())
+      if (p.key().rfind(m.last_stage->last_stage_prefix(), 0) == 0) {
+        stage.push_back(p.value());
+        stage0.push_back(p.value().detach().clone());
+      } else {
+        p.value().set_requires_grad(false);
+      }
+    groups.emplace_back(stage, std::make_unique<torch::optim::AdamOptions>(o.last_stage_learning_rate));
+  }
+  torch::optim::Adam opt(groups, torch::optim::AdamOptions(o.learning_rate));
+  const auto anchor_term = [&] {
+    torch::Tensor a = (m.weight - w0).pow(2).sum() + (m.bias - b0).pow(2).sum();
+    for (std::size_t i = 0; i < stage.size(); ++i) a = a + (stage[i] - stage0[i]).pow(2).sum();
+    return a;
+  };
+  const auto snapshot = [&] {
+    std::vector<torch::Tensor> out;
+    for (const auto& p : stage) out.push_back(p.detach().clone());
+    return out;
+  };
+  std::vector<torch::Tensor> best_stage = snapshot();
 
   RaplTrainHistory h;
   h.train_triplets = train.size();
@@ -325,7 +424,7 @@ RaplModel train_rapl(const DatasetFeatures& f, const std::vector<prefs::Triplet>
       if (!std::isfinite(value))
         throw std::runtime_error("training diverged: loss is " + std::to_string(value) + " at epoch " +
                                  std::to_string(epoch) + ", step " + std::to_string(steps));
-      loss = loss + o.anchor_weight * ((m.weight - w0).pow(2).sum() + (m.bias - b0).pow(2).sum());
+      loss = loss + o.anchor_weight * anchor_term();
       opt.zero_grad();
       loss.backward();
       opt.step();
@@ -342,12 +441,20 @@ RaplModel train_rapl(const DatasetFeatures& f, const std::vector<prefs::Triplet>
       h.best_epoch = epoch;
       best_w = m.weight.detach().clone();
       best_b = m.bias.detach().clone();
+      best_stage = snapshot();
     }
     if (o.progress) bar.update(static_cast<std::size_t>(epoch + 1));
   }
   if (o.progress) bar.finish();
   m.weight = best_w;
   m.bias = best_b;
+  {
+    torch::NoGradGuard no_grad;
+    for (std::size_t i = 0; i < stage.size(); ++i) {
+      stage[i].copy_(best_stage[i]);
+      stage[i].set_requires_grad(false);
+    }
+  }
   m.ot.epsilon = o.epsilon;
   if (history) *history = h;
   return m;

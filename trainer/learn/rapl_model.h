@@ -26,10 +26,20 @@ struct RaplModel {
   torch::Tensor mean, inv_std;          ///< F: feature standardisation (training statistics)
   torch::Tensor weight, bias;           ///< dim x F, dim: the head
   TorchOtParams ot;
+  /// The last-stage variant (method "rapl-last-stage"): the backbone's last stage, trained with
+  /// the head (a copy_last_stage backbone, in eval mode). Then embed() takes the last stage's
+  /// input maps, flattened (C*H*W per frame, map_shape = {C, H, W}), instead of pooled features.
+  /// Null for the head-only model.
+  std::shared_ptr<Backbone> last_stage;
+  std::vector<long> map_shape;
 
   int feature_dim() const { return static_cast<int>(mean.size(0)); }
   int embedding_dim() const { return static_cast<int>(weight.size(0)); }
-  /// Embeds backbone features (T x F) -> T x dim (differentiable in weight/bias).
+  /// The features the head sees: `features` itself, or the trained last stage's pooled output
+  /// of last-stage input maps (... x C*H*W -> ... x F).
+  torch::Tensor pooled(const torch::Tensor& features) const;
+  /// Embeds backbone features (T x F, or B x T x F) -> T x dim (differentiable in weight/bias
+  /// and the last stage's parameters).
   torch::Tensor embed(const torch::Tensor& features) const;
 };
 
@@ -70,6 +80,9 @@ struct RaplTrainOptions {
   double time_weight = 0.0;
   int time_window = 2;
   double time_temperature = 0.1;
+  /// The last-stage variant's Adam step for the last stage's parameters (the head keeps
+  /// learning_rate); anchor_weight pulls them towards their pre-trained values too.
+  double last_stage_learning_rate = 1e-4;
   std::uint64_t seed = 0;
   bool progress = true;
 };
@@ -80,13 +93,16 @@ struct RaplTrainHistory {
   std::size_t train_triplets = 0, val_triplets = 0;
 };
 
-/// Trains the head on cached features. `demos` (backbone features of the expert demos) is needed
-/// when options.demo_weight > 0. @throws std::runtime_error when the loss becomes non-finite
-/// (naming the epoch and step) or when triplets name unknown episodes; std::invalid_argument
-/// when demo_weight > 0 without demos.
+/// Trains the head on cached features. `demos` (backbone features of the expert demos, of the
+/// same kind as `features`) is needed when options.demo_weight > 0. With last-stage input
+/// features (features.last_stage_input), trains the last stage of `backbone` (the one the
+/// features came from) with the head: the last-stage variant. @throws std::runtime_error when the
+/// loss becomes non-finite (naming the epoch and step) or when triplets name unknown episodes;
+/// std::invalid_argument when demo_weight > 0 without demos, or for last-stage input features
+/// without their backbone.
 RaplModel train_rapl(const DatasetFeatures& features, const std::vector<prefs::Triplet>& triplets,
                      const RaplTrainOptions& options, RaplTrainHistory* history,
-                     const std::vector<torch::Tensor>& demos = {});
+                     const std::vector<torch::Tensor>& demos = {}, Backbone* backbone = nullptr);
 
 /// The demo-anchored term of the loss (RaplTrainOptions::demo_weight) for these triplets: mean
 /// over the three orderings each implies of softplus(D(better) - D(worse)), with D(x) the OT
@@ -101,7 +117,8 @@ torch::Tensor demo_anchored_loss(const RaplModel& model, const DatasetFeatures& 
 /// have a negative (T <= window + 1).
 torch::Tensor time_contrastive_loss(const torch::Tensor& embedded, int window, double temperature);
 
-/// The untrained baseline: standardised backbone features, identity head.
+/// The untrained baseline: standardised backbone features, identity head. @throws
+/// std::invalid_argument for last-stage input features.
 RaplModel pretrained_ot_model(const DatasetFeatures& features, const TorchOtParams& ot);
 
 /// @throws std::runtime_error naming the first episode and frame with a NaN or inf feature.

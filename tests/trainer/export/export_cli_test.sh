@@ -70,5 +70,33 @@ awk -v c="${cos:-0}" 'BEGIN { exit !(c > 0.95) }' && pass "embedding cosine $cos
 awk -v r="${rho:-0}" 'BEGIN { exit !(r > 0.9) }' && pass "reward Spearman $rho > 0.9" || fail "reward Spearman '$rho'"
 expect_fail "check with a truncated artifact" "truncated" "$RUNTIME" check --artifact "$WORK/truncated.rapl" --expected "$WORK/expected.json"
 
+# The last-stage variant (rapl-last-stage): the model carries a trained copy of the backbone's
+# last stage; export puts it into the encoder, and the runtime's int8 rewards follow the trainer's.
+LS=$WORK/last-stage.pt LA=$WORK/last-stage.rapl
+expect_ok "train the last-stage variant" "$RAPL" train rapl -q --data "$D" --prefs "$WORK/p.jsonl" --backbone "$BACKBONE" \
+  --epochs 2 --last-stage --last-stage-lr 1e-3 --out "$LS"
+out=$("$RAPL" reward --model "$LS" --demos "$E" --video "$V" 2>&1)
+[[ "$out" == *"(rapl-last-stage)"* && "$(grep -c '^[0-9]' <<<"$out")" -eq 20 ]] && pass "reward of the last-stage variant" \
+  || fail "reward of the last-stage variant: $out"
+expect_ok "export the last-stage variant" "$RAPL" export -q --model "$LS" --demos "$E" --calib-data "$D" --calib-frames 64 --out "$LA"
+cmp -s "$A" "$LA" && fail "the last-stage artifact equals the head-only one" || pass "the last-stage artifact is its own"
+expect_ok "expected of the last-stage variant" "$RAPL" expected --model "$LS" --demos "$E" --data "$D" --episodes 4 \
+  --out "$WORK/ls-expected.json"
+out=$("$RUNTIME" check --artifact "$LA" --expected "$WORK/ls-expected.json" 2>&1) && pass "runtime check, last stage" \
+  || fail "runtime check, last stage: $out"
+echo "$out"
+cos=$(grep -o 'int8 vs float mean [0-9.]*' <<<"$out" | awk '{print $5}')
+rho=$(grep -o 'trainer reward mean [0-9.]*' <<<"$out" | awk '{print $4}')
+awk -v c="${cos:-0}" 'BEGIN { exit !(c > 0.95) }' && pass "last stage: embedding cosine $cos > 0.95" || fail "last stage: embedding cosine '$cos'"
+awk -v r="${rho:-0}" 'BEGIN { exit !(r > 0.9) }' && pass "last stage: reward Spearman $rho > 0.9" || fail "last stage: reward Spearman '$rho'"
+# rapl eval scores the variant beside RAPL (same triplets and seeds) and plots it.
+expect_ok "eval with the last-stage variant" "$RAPL" eval -q --data "$D" --demos "$E" --prefs "$WORK/p.jsonl" \
+  --backbone "$BACKBONE" --triplets 10 --seeds 1 --epochs 2 --rlhf-epochs 2 --last-stage --out "$WORK/report"
+python3 - "$WORK/report/report.json" <<'PY' && pass "report rows: rapl and rapl-last-stage at 10 triplets" || fail "report rows"
+import json, sys
+rows = {(r["method"], r["triplets"]) for r in json.load(open(sys.argv[1]))["rows"]}
+sys.exit(0 if {("rapl", 10), ("rapl-last-stage", 10), ("rlhf", 10)} <= rows else 1)
+PY
+
 if [ "$failures" -ne 0 ]; then echo "$failures check(s) failed"; exit 1; fi
 echo "all export checks passed"

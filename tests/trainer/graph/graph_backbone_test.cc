@@ -208,6 +208,17 @@ TEST(GraphBackbone, DigestFollowsWeightsNormalisationAndStructure) {
   EXPECT_NE(learn::weights_digest(*b), d);
 }
 
+TEST(GraphBackbone, HasNoLastStageToTrain) {
+  auto g = make_graph_backbone(to_float_graph(*learn::make_backbone("small-resnet", 2)), "graph:x");
+  try {
+    g->forward_to_last_stage(torch::zeros({1, 3, 112, 112}));
+    ADD_FAILURE() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("backbone graph:x has no last stage to train"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(learn::copy_last_stage(*g), std::invalid_argument);
+}
+
 TEST(GraphBackbone, LoadBackboneAnyDispatchesOnTheExtension) {
   testing_support::TempDir tmp;
   auto b = learn::make_backbone("small-resnet", 5);

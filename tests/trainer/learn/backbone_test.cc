@@ -12,6 +12,7 @@
 #include "trainer/learn/backbone.h"
 #include "trainer/learn/features.h"
 #include "trainer/learn/pretrain.h"
+#include "trainer/learn/rapl_model.h"
 
 namespace rapl::learn {
 namespace {
@@ -37,11 +38,11 @@ fs::path tiny_dataset(const TempDir& tmp, const std::string& name = "ds", int ep
       cv::rectangle(f, cv::Rect(10 + 8 * t, 20 + 10 * e, 20, 20), cv::Scalar(40, 40, 200 - 50 * e), cv::FILLED);
       frames.push_back(f);
       states.push_back({static_cast<double>(t)});
-      rewards.push_back(-t);
+      rewards.push_back(e - t);
     }
     data::EpisodeEntry entry;
     entry.id = "ep-000" + std::to_string(e);
-    entry.gt_return = -28;
+    entry.gt_return = 8 * e - 28;
     w.add_episode(entry, frames, states, rewards);
   }
   w.commit();
@@ -255,6 +256,137 @@ TEST(Pretrain, CosineLearningRate) {
   EXPECT_DOUBLE_EQ(learning_rate_at(1e-3, 0, 1000, true), 1e-3);
   EXPECT_NEAR(learning_rate_at(1e-3, 500, 1000, true), 5e-4, 1e-12);
   EXPECT_NEAR(learning_rate_at(1e-3, 999, 1000, true), 0.0, 1e-8);
+}
+
+// The last-stage variant: the split forward, its cache, and training the stage with the head.
+TEST(Backbone, LastStageSplitsTheForward) {
+  torch::NoGradGuard no_grad;
+  for (const auto& [topology, channels] : {std::pair{"small-resnet", 64L}, std::pair{"resnet18", 256L}}) {
+    SCOPED_TRACE(topology);
+    auto b = make_backbone(topology, 1);
+    b->eval();
+    const torch::Tensor x = torch::rand({2, 3, 112, 112});
+    const torch::Tensor maps = b->forward_to_last_stage(x);
+    EXPECT_EQ(maps.sizes(), (std::vector<long>{2, channels, 7, 7}));
+    const torch::Tensor features = b->forward(x);
+    EXPECT_TRUE(torch::equal(features, b->forward_last_stage(maps)));
+    EXPECT_EQ(b->last_stage_prefix(), "layer4.");
+    EXPECT_FALSE(last_stage_tensors(*b).empty());
+    for (const auto& [name, t] : last_stage_tensors(*b)) EXPECT_EQ(name.rfind("layer4.", 0), 0u) << name;
+    auto copy = copy_last_stage(*b);
+    EXPECT_TRUE(torch::equal(copy->forward_last_stage(maps), features));
+    last_stage_tensors(*copy).at("layer4.0.conv1.weight").add_(0.1);  // the copy is its own
+    EXPECT_FALSE(torch::equal(copy->forward_last_stage(maps), features));
+    EXPECT_TRUE(torch::equal(b->forward(x), features));
+  }
+}
+
+TEST(Features, LastStageInputMapsHaveTheirOwnCache) {
+  TempDir tmp;
+  const fs::path ds = tiny_dataset(tmp);
+  auto b = make_backbone("small-resnet", 3);
+  const DatasetFeatures pooled = dataset_features(ds, *b, false);
+  const DatasetFeatures maps = dataset_features(ds, *b, false, true);
+  EXPECT_TRUE(maps.last_stage_input);
+  EXPECT_FALSE(pooled.last_stage_input);
+  EXPECT_EQ(maps.dim, 64 * 7 * 7);
+  EXPECT_EQ(maps.map_shape, (std::vector<long>{64, 7, 7}));
+  EXPECT_EQ(maps.computed_frames, 24u) << "not served from the pooled features' cache";
+  EXPECT_EQ(dataset_features(ds, *b, false, true).computed_frames, 0u);
+  EXPECT_EQ(dataset_features(ds, *b, false).computed_frames, 0u);
+  torch::NoGradGuard no_grad;
+  b->eval();
+  for (int e = 0; e < 3; ++e)
+    EXPECT_TRUE(torch::allclose(b->forward_last_stage(maps.episodes[e].features.view({-1, 64, 7, 7})),
+                                pooled.episodes[e].features, 1e-4, 1e-5));
+}
+
+// Eight videos of a square moving at its own height; the GT return grows with the height.
+struct LastStageProblem {
+  TempDir tmp;
+  fs::path ds = tiny_dataset(tmp, "ds", 8);
+  std::shared_ptr<Backbone> b = make_backbone("small-resnet", 3);
+  DatasetFeatures pooled = dataset_features(ds, *b, false), maps = dataset_features(ds, *b, false, true);
+  std::vector<prefs::Triplet> triplets = [this] {
+    prefs::SimulatedHumanOptions h;
+    h.triplets = 30;
+    h.seed = 4;
+    return prefs::simulate_human(pooled.manifest, h);
+  }();
+  RaplTrainOptions options = [] {
+    RaplTrainOptions o;
+    o.embedding_dim = 8;
+    o.epochs = 3;
+    o.batch = 8;
+    o.seed = 5;
+    o.progress = false;
+    return o;
+  }();
+};
+
+TEST(RaplLastStage, WithAFrozenStageItIsTheHeadOnlyModel) {
+  LastStageProblem p;
+  p.options.last_stage_learning_rate = 0;
+  RaplTrainHistory head_h, stage_h;
+  const RaplModel head = train_rapl(p.pooled, p.triplets, p.options, &head_h);
+  const RaplModel stage = train_rapl(p.maps, p.triplets, p.options, &stage_h, {}, p.b.get());
+  EXPECT_EQ(head.method, "rapl");
+  EXPECT_EQ(stage.method, "rapl-last-stage");
+  ASSERT_EQ(head_h.val_loss.size(), stage_h.val_loss.size());
+  for (std::size_t i = 0; i < head_h.val_loss.size(); ++i) EXPECT_NEAR(head_h.val_loss[i], stage_h.val_loss[i], 1e-4);
+  torch::NoGradGuard no_grad;
+  for (const auto& e : p.pooled.episodes)
+    EXPECT_TRUE(torch::allclose(stage.embed(p.maps.at(e.id).features), head.embed(e.features), 1e-3, 1e-3)) << e.id;
+}
+
+TEST(RaplLastStage, TrainsTheStageDeterministicallyAndRoundTrips) {
+  LastStageProblem p;
+  p.options.last_stage_learning_rate = 1e-3;
+  const RaplModel m = train_rapl(p.maps, p.triplets, p.options, nullptr, {}, p.b.get());
+  const RaplModel again = train_rapl(p.maps, p.triplets, p.options, nullptr, {}, p.b.get());
+  const auto trained = last_stage_tensors(*m.last_stage), pre = last_stage_tensors(*p.b);
+  EXPECT_FALSE(torch::equal(trained.at("layer4.0.conv1.weight"), pre.at("layer4.0.conv1.weight"))) << "the stage moved";
+  EXPECT_TRUE(torch::equal(trained.at("layer4.0.bn1.running_mean"), pre.at("layer4.0.bn1.running_mean")))
+      << "BatchNorm statistics stay as pre-trained";
+  for (const auto& [name, t] : trained) EXPECT_TRUE(torch::equal(t, last_stage_tensors(*again.last_stage).at(name))) << name;
+  EXPECT_TRUE(torch::equal(m.weight, again.weight));
+
+  const torch::Tensor video = p.maps.at("ep-0001").features;
+  std::vector<torch::Tensor> demos = {p.maps.at("ep-0007").features};
+  const torch::Tensor reward = ot_reward(m, video, demos, nullptr);
+  EXPECT_EQ(reward.size(0), video.size(0));
+  save_model(m, p.tmp / "m.pt");
+  const RaplModel back = load_model(p.tmp / "m.pt");
+  EXPECT_EQ(back.method, "rapl-last-stage");
+  EXPECT_EQ(back.map_shape, (std::vector<long>{64, 7, 7}));
+  {
+    torch::NoGradGuard no_grad;
+    EXPECT_TRUE(torch::equal(back.embed(video), m.embed(video)));
+    EXPECT_TRUE(torch::equal(ot_reward(back, video, demos, nullptr), reward));
+  }
+  check_backbone(back, p.maps);
+  try {
+    check_backbone(back, p.pooled);
+    ADD_FAILURE() << "pooled features accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("needs the last stage's input maps"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(check_backbone(train_rapl(p.pooled, p.triplets, p.options, nullptr), p.maps), std::runtime_error);
+}
+
+TEST(RaplLastStage, BadInputIsRefused) {
+  LastStageProblem p;
+  try {
+    train_rapl(p.maps, p.triplets, p.options, nullptr);
+    ADD_FAILURE() << "trained without the backbone";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("needs the backbone the features came from"), std::string::npos) << e.what();
+  }
+  auto other = make_backbone("small-resnet", 4);
+  EXPECT_THROW(train_rapl(p.maps, p.triplets, p.options, nullptr, {}, other.get()), std::invalid_argument);
+  p.options.last_stage_learning_rate = -1;
+  EXPECT_THROW(train_rapl(p.maps, p.triplets, p.options, nullptr, {}, p.b.get()), std::invalid_argument);
+  EXPECT_THROW(pretrained_ot_model(p.maps, {}), std::invalid_argument);
 }
 
 }  // namespace
