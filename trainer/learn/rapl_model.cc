@@ -298,8 +298,9 @@ RaplModel train_rapl(const DatasetFeatures& f, const std::vector<prefs::Triplet>
       throw std::invalid_argument("expert demo " + std::to_string(i + 1) + ": features must be finite, T x " +
                                   std::to_string(f.dim) + " with T >= 1");
   if (triplets.size() < 2) throw std::runtime_error("need at least 2 triplets to train");
-  if (o.embedding_dim < 1 || o.embedding_dim > f.dim)
-    throw std::invalid_argument("embedding dim must be in [1, feature dim " + std::to_string(f.dim) + "]");
+  const int head_input = f.last_stage_input ? backbone->feature_dim() : f.dim;  // what the head sees
+  if (o.embedding_dim < 1 || o.embedding_dim > head_input)
+    throw std::invalid_argument("embedding dim must be in [1, feature dim " + std::to_string(head_input) + "]");
   RaplModel m;
   if (f.last_stage_input) {  // before seeding: copy_last_stage builds a backbone from its own seed
     m.method = "rapl-last-stage";

@@ -384,6 +384,9 @@ TEST(RaplLastStage, BadInputIsRefused) {
   }
   auto other = make_backbone("small-resnet", 4);
   EXPECT_THROW(train_rapl(p.maps, p.triplets, p.options, nullptr, {}, other.get()), std::invalid_argument);
+  p.options.embedding_dim = 129;  // more than the 128 features the head sees, fewer than 64 x 7 x 7
+  EXPECT_THROW(train_rapl(p.maps, p.triplets, p.options, nullptr, {}, p.b.get()), std::invalid_argument);
+  p.options.embedding_dim = 8;
   p.options.last_stage_learning_rate = -1;
   EXPECT_THROW(train_rapl(p.maps, p.triplets, p.options, nullptr, {}, p.b.get()), std::invalid_argument);
   EXPECT_THROW(pretrained_ot_model(p.maps, {}), std::invalid_argument);
