@@ -80,6 +80,8 @@ void VirtualBusServer::handle_client(std::size_t index) {
   if (r.type != vbus::kFrame && r.type != vbus::kEvent) return;
   r.timestamp_us = wall_us();
   r.sequence = ++sequence_;
+  // Counted before it goes out: a client that has received a frame sees it counted.
+  if (r.type == vbus::kFrame) frames_routed_.fetch_add(1);
   for (std::size_t i = 0; i < clients_.size(); ++i) {
     Client& c = clients_[i];
     if (c.fd < 0) continue;
@@ -94,7 +96,6 @@ void VirtualBusServer::handle_client(std::size_t index) {
       frames_dropped_.fetch_add(1);
     }
   }
-  if (r.type == vbus::kFrame) frames_routed_.fetch_add(1);
 }
 
 void VirtualBusServer::run(const std::atomic<bool>& stop_flag) {
