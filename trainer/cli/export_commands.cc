@@ -77,13 +77,10 @@ void add_export_commands(CLI::App& app, int* /*status*/) {
   expected->callback([x] {
     const learn::RaplModel model = learn::load_model(x->model);
     auto backbone = graph::load_backbone_any(x->backbone.empty() ? fs::path(model.backbone_file) : x->backbone);
-    const bool maps = model.last_stage != nullptr;  // rapl-last-stage takes the last stage's input maps
-    const auto demos = learn::dataset_features(x->demos, *backbone, false, maps);
-    learn::check_backbone(model, demos);
+    const auto demos = learn::model_features(model, x->demos, *backbone);
     std::vector<torch::Tensor> demo_embeddings;
     for (const auto& e : demos.episodes) demo_embeddings.push_back(model.embed(e.features).detach());
-    const auto data = learn::dataset_features(x->data, *backbone, false, maps);
-    learn::check_backbone(model, data);
+    const auto data = learn::model_features(model, x->data, *backbone);
     nlohmann::json out;
     out["model"] = fs::absolute(x->model).string();
     out["method"] = model.method;

@@ -155,14 +155,12 @@ void add_learn_commands(CLI::App& app, int* /*status*/) {
   reward->callback([r] {
     const learn::RaplModel model = learn::load_model(r->model);
     auto backbone = graph::load_backbone_any(r->backbone.empty() ? fs::path(model.backbone_file) : r->backbone);
-    const bool maps = model.last_stage != nullptr;  // the last-stage variant takes the last stage's input
-    const auto demos = learn::dataset_features(r->demos, *backbone, false, maps);
-    learn::check_backbone(model, demos);
+    const auto demos = learn::model_features(model, r->demos, *backbone);
     std::vector<torch::Tensor> demo_features;
     for (const auto& e : demos.episodes) demo_features.push_back(e.features);
     const auto frames = data::read_video(r->video, demos.manifest.width, demos.manifest.height);
     int demo = -1;
-    const torch::Tensor rew = learn::ot_reward(model, learn::extract_features(*backbone, frames, 64, maps), demo_features, &demo);
+    const torch::Tensor rew = learn::ot_reward(model, learn::extract_features(*backbone, frames, 64, model.last_stage != nullptr), demo_features, &demo);
     const std::string& demo_id = demos.episodes[static_cast<std::size_t>(demo)].id;
     if (r->json) {
       std::printf("{\"video\":\"%s\",\"demo\":\"%s\",\"reward\":[", r->video.c_str(), demo_id.c_str());

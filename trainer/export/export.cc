@@ -132,8 +132,7 @@ ExportReport export_artifact(const ExportOptions& o) {
   a.graph = quantize_graph(ex.graph(), ranges);
 
   // Reference set: the trainer's float embedding of every demo.
-  const learn::DatasetFeatures demo_features = learn::dataset_features(o.demos, *backbone, o.progress, maps);
-  learn::check_backbone(model, demo_features);
+  const learn::DatasetFeatures demo_features = learn::model_features(model, o.demos, *backbone, o.progress);
   std::vector<std::vector<float>> demos;
   int longest = 0;
   for (const learn::EpisodeFeatures& e : demo_features.episodes) {

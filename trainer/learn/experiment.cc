@@ -169,11 +169,13 @@ ExperimentResult run_experiment(const ExperimentOptions& o) {
   std::vector<torch::Tensor> demo_feats;
   for (const auto& e : demos.episodes) demo_feats.push_back(e.features);
   // RAPL's demo-anchored term uses the training embodiment's demos (the videos it ranks).
-  std::vector<torch::Tensor> train_demo_feats = demo_feats;
-  if (o.rapl.demo_weight > 0 && eval_demo_dir != o.demos) {
-    train_demo_feats.clear();
-    for (const auto& e : dataset_features(o.demos, *backbone, o.progress).episodes) train_demo_feats.push_back(e.features);
-  }
+  const auto train_demos_for = [&](const std::vector<torch::Tensor>& eval_demos, bool maps) {
+    if (!(o.rapl.demo_weight > 0 && eval_demo_dir != o.demos)) return eval_demos;
+    std::vector<torch::Tensor> out;
+    for (const auto& e : dataset_features(o.demos, *backbone, o.progress, maps).episodes) out.push_back(e.features);
+    return out;
+  };
+  const std::vector<torch::Tensor> train_demo_feats = train_demos_for(demo_feats, false);
   // The last-stage variant's inputs: the same datasets as the last stage's input maps.
   DatasetFeatures train_maps, eval_maps;
   std::vector<torch::Tensor> demo_maps, train_demo_maps;
@@ -181,11 +183,7 @@ ExperimentResult run_experiment(const ExperimentOptions& o) {
     train_maps = dataset_features(o.data, *backbone, o.progress, true);
     eval_maps = o.eval_data.empty() ? train_maps : dataset_features(eval_dir, *backbone, o.progress, true);
     for (const auto& e : dataset_features(eval_demo_dir, *backbone, o.progress, true).episodes) demo_maps.push_back(e.features);
-    train_demo_maps = demo_maps;
-    if (o.rapl.demo_weight > 0 && eval_demo_dir != o.demos) {
-      train_demo_maps.clear();
-      for (const auto& e : dataset_features(o.demos, *backbone, o.progress, true).episodes) train_demo_maps.push_back(e.features);
-    }
+    train_demo_maps = train_demos_for(demo_maps, true);
   }
   result.videos = pick_report_videos(eval.manifest, heldout, gt);
   const auto add_curves = [&](const std::string& method, int triplets, const RewardFn& fn) {

@@ -255,6 +255,13 @@ void check_backbone(const RaplModel& m, const DatasetFeatures& f) {
                              "); use the backbone the model was trained with");
 }
 
+DatasetFeatures model_features(const RaplModel& m, const std::filesystem::path& dataset, Backbone& backbone,
+                               bool progress) {
+  DatasetFeatures f = dataset_features(dataset, backbone, progress, m.last_stage != nullptr);
+  check_backbone(m, f);
+  return f;
+}
+
 RaplModel pretrained_ot_model(const DatasetFeatures& f, const TorchOtParams& ot) {
   if (f.last_stage_input) throw std::invalid_argument("pretrained-ot takes pooled backbone features");
   RaplModel m;

@@ -48,6 +48,10 @@ void save_model(const RaplModel& model, const std::filesystem::path& file);
 RaplModel load_model(const std::filesystem::path& file);
 /// @throws std::runtime_error when features come from another backbone than the model's.
 void check_backbone(const RaplModel& model, const DatasetFeatures& features);
+/// A dataset's features as the model takes them (pooled, or the last stage's input maps for
+/// rapl-last-stage), checked with check_backbone.
+DatasetFeatures model_features(const RaplModel& model, const std::filesystem::path& dataset, Backbone& backbone,
+                               bool progress = false);
 
 struct RaplTrainOptions {
   int embedding_dim = 32;
