@@ -39,14 +39,22 @@ MethodScore score_method(const std::string& name, const RewardFn& reward, const 
       throw std::runtime_error(name + ": reward of " + id + " has " + std::to_string(r.size()) +
                                " frames, GT has " + std::to_string(g.size()));
     const stats::Correlation c = stats::spearman_rho(r, g);
-    if (c.status == stats::StatsStatus::kOk) rhos.push_back(c.value);
-    else ++s.skipped;
+    if (c.status == stats::StatsStatus::kOk) {
+      rhos.push_back(c.value);
+      const data::EpisodeEntry* e = f.manifest.find(id);
+      const std::string category = e ? e->category : "unknown";
+      s.rho_by_category[category] += c.value;
+      ++s.videos_by_category[category];
+    } else {
+      ++s.skipped;
+    }
     double sum = 0, gsum = 0;
     for (std::size_t t = 0; t < r.size(); ++t) sum += r[t], gsum += g[t];
     returns.push_back(sum);
     gt_returns.push_back(gsum);
     learned_return[id] = sum;
   }
+  for (auto& [category, sum] : s.rho_by_category) sum /= s.videos_by_category.at(category);
   s.videos = static_cast<int>(rhos.size());
   const auto ms = stats::mean_std(rhos);
   s.rho_mean = rhos.empty() ? std::nan("") : ms.mean;

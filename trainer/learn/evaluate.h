@@ -28,6 +28,11 @@ struct MethodScore {
   int videos = 0, skipped = 0;
   double kendall_tau = 0;            ///< episode returns vs GT returns
   double triplet_accuracy = 0;
+  /// Mean per-video rho over the videos of each manifest category (preferred, disliked,
+  /// partial, failure, unknown) that have one; a category none of whose videos has a rho is
+  /// absent. Says where a reward fails, e.g. on disliked videos only.
+  std::map<std::string, double> rho_by_category;
+  std::map<std::string, int> videos_by_category;  ///< videos with a rho, per category
 };
 
 /// GT per-frame rewards of the given episodes, from the dataset's .jsonl files.

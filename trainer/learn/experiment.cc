@@ -22,7 +22,10 @@ std::vector<double> to_vector(const torch::Tensor& t) {
 }
 
 ExperimentRow summarise(std::string method, int triplets, std::vector<MethodScore> scores) {
-  ExperimentRow row{std::move(method), triplets, std::move(scores)};
+  ExperimentRow row;
+  row.method = std::move(method);
+  row.triplets = triplets;
+  row.per_seed = std::move(scores);
   std::vector<double> rho, tau, acc;
   for (const auto& s : row.per_seed) {
     rho.push_back(s.rho_mean);
@@ -33,6 +36,15 @@ ExperimentRow summarise(std::string method, int triplets, std::vector<MethodScor
   row.rho_std = rho.size() > 1 ? stats::mean_std(rho).stddev : 0.0;
   row.tau_mean = stats::mean(tau);
   row.accuracy_mean = stats::mean(acc);
+  if (!row.per_seed.empty())
+    for (const auto& [category, unused] : row.per_seed.front().rho_by_category) {
+      std::vector<double> by_seed;
+      for (const auto& s : row.per_seed) {
+        const auto it = s.rho_by_category.find(category);
+        if (it != s.rho_by_category.end()) by_seed.push_back(it->second);
+      }
+      if (by_seed.size() == row.per_seed.size()) row.rho_by_category[category] = stats::mean(by_seed);
+    }
   return row;
 }
 
@@ -327,6 +339,8 @@ void write_experiment_report(const ExperimentResult& r, const ExperimentOptions&
     x["triplet_accuracy"] = row.accuracy_mean;
     x["videos"] = row.per_seed.empty() ? 0 : row.per_seed.front().videos;
     x["skipped_constant_gt"] = row.per_seed.empty() ? 0 : row.per_seed.front().skipped;
+    x["rho_by_category"] = nlohmann::ordered_json::object();
+    for (const auto& [category, rho] : row.rho_by_category) x["rho_by_category"][category] = rho;
     j["rows"].push_back(x);
   }
   j["figure_videos"] = nlohmann::ordered_json::array();
@@ -465,6 +479,37 @@ void write_experiment_report(const ExperimentResult& r, const ExperimentOptions&
                   row.triplets ? std::to_string(row.triplets).c_str() : "-", row.rho_mean, row.rho_std,
                   row.tau_mean, row.accuracy_mean);
     md << line;
+  }
+  // Per category of the held-out videos, in a fixed order (then any other category).
+  std::vector<std::string> categories;
+  std::map<std::string, int> category_videos;
+  for (const auto& row : r.rows)
+    if (!row.per_seed.empty())
+      for (const auto& [category, n] : row.per_seed.front().videos_by_category) category_videos[category] = n;
+  for (const char* c : {"preferred", "disliked", "partial", "failure", "unknown"})
+    if (category_videos.count(c)) categories.emplace_back(c);
+  for (const auto& [category, n] : category_videos)
+    if (std::find(categories.begin(), categories.end(), category) == categories.end()) categories.push_back(category);
+  if (!categories.empty()) {
+    md << "\nSpearman rho by category of the held-out videos (mean over seeds; videos per category in brackets):\n\n"
+       << "| method | triplets |";
+    for (const auto& c : categories) md << " " << c << " (" << category_videos.at(c) << ") |";
+    md << "\n| --- | --- |";
+    for (std::size_t i = 0; i < categories.size(); ++i) md << " --- |";
+    md << "\n";
+    for (const auto& row : r.rows) {
+      md << "| " << row.method << " | " << (row.triplets ? std::to_string(row.triplets) : "-") << " |";
+      for (const auto& c : categories) {
+        const auto it = row.rho_by_category.find(c);
+        if (it == row.rho_by_category.end()) {
+          md << " - |";
+        } else {
+          std::snprintf(line, sizeof line, " %.3f |", it->second);
+          md << line;
+        }
+      }
+      md << "\n";
+    }
   }
   md << "\nRows `ceiling:*` use ground truth and are not methods: they show what an OT reward with a "
         "perfect embedding, and a linear head on this backbone trained with per-frame labels, can reach.\n";

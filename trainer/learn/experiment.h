@@ -40,6 +40,9 @@ struct ExperimentRow {
   std::vector<MethodScore> per_seed;
   double rho_mean = 0, rho_std = 0;  ///< over seeds (of the per-seed means over videos)
   double tau_mean = 0, accuracy_mean = 0;
+  /// Per manifest category of the held-out videos: the mean over seeds of the per-seed mean rho
+  /// (MethodScore::rho_by_category); a category is present when every seed has it.
+  std::map<std::string, double> rho_by_category;
 };
 
 /// A method's per-frame reward of one report video, in the method's own units (the figure

@@ -22,6 +22,10 @@ rows = {(r["method"], r["triplets"]): r for r in json.load(open(sys.argv[1]))["r
 rapl, pre = rows[("rapl", 150)]["triplet_accuracy"], rows[("pretrained-ot", 0)]["triplet_accuracy"]
 print(f"held-out triplet accuracy: rapl {rapl:.3f}, pretrained-ot {pre:.3f}, chance 0.5")
 ok = rapl >= pre + 0.02 and rapl >= 0.65
+cats = rows[("rapl", 150)]["rho_by_category"]
+print("rapl rho by category:", {c: round(v, 3) for c, v in cats.items()})
+if not cats or not set(cats) <= {"preferred", "disliked", "partial", "failure", "unknown"}:
+    print("rho_by_category missing or with unknown categories"); ok = False
 print("e2e eval passed" if ok else "e2e eval FAILED")
 sys.exit(0 if ok else 1)
 PY

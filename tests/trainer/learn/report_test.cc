@@ -161,6 +161,42 @@ TEST(ReportVideos, FallsBackToGtReturnWithoutCategories) {
   EXPECT_THROW(learn::pick_report_videos(m, {}, gt), std::invalid_argument);
 }
 
+TEST(Scores, RhoByCategoryAveragesEachCategorysVideos) {
+  // Four held-out videos of 4 frames, GT rising in each. The "reward" follows GT on the two
+  // preferred videos (rho 1), runs against it on one disliked video (rho -1) and is constant on
+  // the other (no rho: skipped, so the disliked mean is that one video's).
+  learn::DatasetFeatures f;
+  const std::vector<std::pair<std::string, std::string>> eps = {
+      {"ep-a", "preferred"}, {"ep-b", "preferred"}, {"ep-c", "disliked"}, {"ep-d", "disliked"}};
+  std::map<std::string, std::vector<double>> gt;
+  std::vector<std::string> ids;
+  for (const auto& [id, category] : eps) {
+    data::EpisodeEntry e;
+    e.id = id;
+    e.length = 4;
+    e.category = category;
+    e.split = "heldout";
+    f.manifest.episodes.push_back(e);
+    f.episodes.push_back({id, torch::zeros({4, 1})});
+    gt[id] = {0, 1, 2, 3};
+    ids.push_back(id);
+  }
+  const learn::RewardFn reward = [](const std::string& id, const torch::Tensor&) -> std::vector<double> {
+    if (id == "ep-c") return {3, 2, 1, 0};
+    if (id == "ep-d") return {1, 1, 1, 1};
+    return {0, 1, 2, 3};
+  };
+  const learn::MethodScore s = learn::score_method("m", reward, f, ids, gt, {});
+  EXPECT_EQ(s.videos, 3);
+  EXPECT_EQ(s.skipped, 1);
+  EXPECT_NEAR(s.rho_mean, 1.0 / 3.0, 1e-12);
+  ASSERT_EQ(s.rho_by_category.size(), 2u);
+  EXPECT_NEAR(s.rho_by_category.at("preferred"), 1.0, 1e-12);
+  EXPECT_NEAR(s.rho_by_category.at("disliked"), -1.0, 1e-12);
+  EXPECT_EQ(s.videos_by_category.at("preferred"), 2);
+  EXPECT_EQ(s.videos_by_category.at("disliked"), 1);
+}
+
 learn::ExperimentResult synthetic_result() {
   learn::ExperimentResult r;
   r.heldout_videos = 2;
@@ -174,6 +210,8 @@ learn::ExperimentResult synthetic_result() {
     x.per_seed[0].videos = 2;
     x.rho_mean = rho;
     x.rho_std = sd;
+    x.per_seed[0].videos_by_category = {{"preferred", 1}, {"disliked", 1}};
+    x.rho_by_category = {{"preferred", rho + 0.25}, {"disliked", rho - 0.25}};
     return x;
   };
   r.rows = {row("gt", 0, 1, 0), row("pretrained-ot", 0, 0.5, 0), row("tcc", 0, 0.2, 0),
@@ -242,6 +280,11 @@ TEST(ExperimentReport, WritesEveryFileReportMdLinks) {
   EXPECT_EQ(j["figure_videos"][0]["coupling_plans"][0]["plan"].size(), 10u);
   EXPECT_EQ(j["figure_videos"][0]["reward_curves"][2]["reward"].size(), 10u);
   EXPECT_EQ(j["rows"].size(), r.rows.size());
+  EXPECT_NEAR(j["rows"][5]["rho_by_category"]["disliked"].get<double>(), 0.20, 1e-12);  // rapl 25
+  // The per-category table: preferred before disliked, with the videos per category.
+  const auto table = md.find("| method | triplets | preferred (1) | disliked (1) |");
+  ASSERT_NE(table, std::string::npos) << md;
+  EXPECT_NE(md.find("| rapl | 25 | 0.700 | 0.200 |", table), std::string::npos) << md;
 
   // An existing folder is never overwritten.
   EXPECT_THROW(learn::write_experiment_report(r, o, out), std::runtime_error);
