@@ -480,12 +480,14 @@ void write_experiment_report(const ExperimentResult& r, const ExperimentOptions&
                   row.tau_mean, row.accuracy_mean);
     md << line;
   }
-  // Per category of the held-out videos, in a fixed order (then any other category).
+  // Per category of the held-out videos, in a fixed order (then any other category); the header
+  // counts the videos with a rho (videos whose GT is constant have none).
   std::vector<std::string> categories;
   std::map<std::string, int> category_videos;
   for (const auto& row : r.rows)
     if (!row.per_seed.empty())
-      for (const auto& [category, n] : row.per_seed.front().videos_by_category) category_videos[category] = n;
+      for (const auto& [category, n] : row.per_seed.front().videos_by_category)
+        category_videos[category] = std::max(category_videos[category], n);  // the rows that score the most
   for (const char* c : {"preferred", "disliked", "partial", "failure", "unknown"})
     if (category_videos.count(c)) categories.emplace_back(c);
   for (const auto& [category, n] : category_videos)
