@@ -102,6 +102,8 @@ void add_learn_commands(CLI::App& app, int* /*status*/) {
   rapl_cmd->add_option("--demo-weight", t->options.demo_weight,
                        "weight of the demo-anchored term: the triplets' orderings with the closest demo as anchor")
       ->capture_default_str();
+  rapl_cmd->add_flag("--demo-distance", t->options.demo_on_distance,
+                     "demo-anchored term on the distance to the closest demo instead of the reward's return");
   rapl_cmd->add_flag("--last-stage", t->last_stage,
                      "also train the backbone's last stage (the rapl-last-stage variant, on cached last-stage input maps)");
   rapl_cmd->add_option("--last-stage-lr", t->options.last_stage_learning_rate, "Adam learning rate of the last stage")
@@ -130,6 +132,9 @@ void add_learn_commands(CLI::App& app, int* /*status*/) {
                 "validation loss %.4f, validation accuracy %.3f\n",
                 t->out.c_str(), h.train_triplets, h.val_triplets, h.best_epoch + 1,
                 h.val_loss[h.best_epoch], h.val_accuracy[h.best_epoch]);
+    if (!h.val_return_accuracy.empty())
+      std::printf("validation return accuracy %.3f (closer video's OT reward return above the farther's)\n",
+                  h.val_return_accuracy[h.best_epoch]);
     report::Series tr{"training loss", {}, h.train_loss, {}}, va{"validation loss", {}, h.val_loss, {}};
     for (std::size_t i = 0; i < h.train_loss.size(); ++i) {
       tr.x.push_back(static_cast<double>(i + 1));
@@ -201,6 +206,8 @@ void add_learn_commands(CLI::App& app, int* /*status*/) {
       ->capture_default_str();
   eval->add_option("--demo-weight", e->rapl.demo_weight, "RAPL demo-anchored term weight (rapl train rapl --demo-weight)")
       ->capture_default_str();
+  eval->add_flag("--demo-distance", e->rapl.demo_on_distance,
+                 "RAPL demo-anchored term on the distance (rapl train rapl --demo-distance)");
   eval->add_flag("--last-stage", e->last_stage,
                  "also train and score rapl-last-stage (RAPL with the backbone's last stage trained too)");
   eval->add_option("--last-stage-lr", e->rapl.last_stage_learning_rate, "Adam learning rate of rapl-last-stage's last stage")

@@ -324,6 +324,7 @@ void write_experiment_report(const ExperimentResult& r, const ExperimentOptions&
   j["embedding_dim"] = o.rapl.embedding_dim;
   j["rapl_loss_epsilon"] = o.rapl.loss_epsilon > 0 ? o.rapl.loss_epsilon : o.rapl.epsilon;
   j["rapl_demo_weight"] = o.rapl.demo_weight;
+  j["rapl_demo_on_distance"] = o.rapl.demo_on_distance;
   j["rapl_frame_weight"] = o.rapl.frame_weight;
   j["rapl_time_weight"] = o.rapl.time_weight;
   if (o.last_stage) j["rapl_last_stage_learning_rate"] = o.rapl.last_stage_learning_rate;
@@ -466,7 +467,9 @@ void write_experiment_report(const ExperimentResult& r, const ExperimentOptions&
      << " held-out videos of `" << r.eval_set << "`; " << o.seeds << " seeds; eps = " << o.rapl.epsilon
      << ", embedding " << o.rapl.embedding_dim << "-d";
   if (o.rapl.loss_epsilon > 0 && o.rapl.loss_epsilon != o.rapl.epsilon) md << "; RAPL's loss at eps = " << o.rapl.loss_epsilon;
-  if (o.rapl.demo_weight > 0) md << "; RAPL's demo-anchored term weighted " << o.rapl.demo_weight;
+  if (o.rapl.demo_weight > 0)
+    md << "; RAPL's demo-anchored term weighted " << o.rapl.demo_weight
+       << (o.rapl.demo_on_distance ? " (on the distance)" : " (on returns)");
   if (o.rapl.frame_weight > 0) md << "; RAPL's frame term weighted " << o.rapl.frame_weight;
   if (o.rapl.time_weight > 0)
     md << "; RAPL's time-contrastive term weighted " << o.rapl.time_weight << " (window " << o.rapl.time_window << ")";

@@ -72,20 +72,24 @@ std::pair<torch::Tensor, torch::Tensor> distances(const RaplModel& m, const Data
 }
 
 // Distance of each video to its closest demo, min_e d(e, x) (the gradient flows through the
-// argmin, as the reward uses that demo). Pair (video i, demo j) sits at i * demos + j.
+// argmin, as the reward uses that demo). Pair (video i, demo j) sits at i * demos + j. With
+// `returns`, the OT reward's return instead: R(x) = sum_t r_t = -n_x min_e d(e, x).
 torch::Tensor closest_demo_distance(const RaplModel& m, const Batch& demos,
-                                    const std::vector<const torch::Tensor*>& videos) {
+                                    const std::vector<const torch::Tensor*>& videos, bool returns = false) {
   const long nd = demos.x.size(0), nv = static_cast<long>(videos.size());
   const Batch v = stack(videos);
   const TorchOtResult r = entropic_ot(m.embed(v.x).repeat_interleave(nd, 0), m.embed(demos.x).repeat({nv, 1, 1}),
                                       m.ot, v.len.repeat_interleave(nd), demos.len.repeat({nv}));
-  return std::get<0>(r.total_cost.view({nv, nd}).min(1));
+  const torch::Tensor d = std::get<0>(r.total_cost.view({nv, nd}).min(1));
+  return returns ? -v.len.to(d.scalar_type()) * d : d;
 }
 
 // The demo-anchored term: every ordering a triplet implies (anchor > closer > farther) with the
-// closest demo as the anchor. Mean of softplus(D(better) - D(worse)) over the 3 pairs per triplet.
+// closest demo as the anchor. Mean over the 3 pairs per triplet of the Bradley-Terry loss on the
+// OT reward's returns, softplus(R(worse) - R(better)), or with `on_distance` of
+// softplus(D(better) - D(worse)).
 torch::Tensor demo_loss(const RaplModel& m, const DatasetFeatures& f, const Batch& demos,
-                        const std::vector<prefs::Triplet>& ts) {
+                        const std::vector<prefs::Triplet>& ts, bool on_distance) {
   std::map<std::string, long> index;
   std::vector<const torch::Tensor*> videos;
   for (const auto& t : ts)
@@ -97,9 +101,26 @@ torch::Tensor demo_loss(const RaplModel& m, const DatasetFeatures& f, const Batc
     better.insert(better.end(), {a, a, c});
     worse.insert(worse.end(), {c, w, w});
   }
-  const torch::Tensor d = closest_demo_distance(m, demos, videos);
+  // Both forms as softplus(s(better) - s(worse)) of a score s that is lower for better videos.
+  const torch::Tensor d = on_distance ? closest_demo_distance(m, demos, videos)
+                                      : -closest_demo_distance(m, demos, videos, true);
   const torch::Tensor b = torch::tensor(better), k = torch::tensor(worse);
   return torch::nn::functional::softplus(d.index_select(0, b) - d.index_select(0, k)).mean();
+}
+
+// Fraction of triplets whose closer video has the higher OT reward return (the held-out
+// triplet accuracy `rapl eval` reports), against the closest of `demos`.
+double return_accuracy(const RaplModel& m, const DatasetFeatures& f, const Batch& demos,
+                       const std::vector<prefs::Triplet>& ts) {
+  std::vector<const torch::Tensor*> closer, farther;
+  for (const auto& t : ts) {
+    closer.push_back(&f.at(t.closer).features);
+    farther.push_back(&f.at(t.farther).features);
+  }
+  if (ts.empty()) return std::nan("");
+  const torch::Tensor rc = closest_demo_distance(m, demos, closer, true);
+  const torch::Tensor rf = closest_demo_distance(m, demos, farther, true);
+  return (rc > rf).to(torch::kDouble).mean().item<double>();
 }
 
 // -log P(closer > farther | anchor) with P = e^{-d_c} / (e^{-d_c} + e^{-d_f}).
@@ -345,7 +366,7 @@ RaplModel train_rapl(const DatasetFeatures& f, const std::vector<prefs::Triplet>
     m.bias = -m.weight.matmul(z.mean(0));
   }
   const torch::Tensor w0 = m.weight.clone(), b0 = m.bias.clone();
-  const Batch demos = o.demo_weight > 0 ? stack(demo_features) : Batch{};
+  const Batch demos = demo_features.empty() ? Batch{} : stack(demo_features);
   // The frame term's targets, the start head's frame-to-frame costs, fixed for the whole run.
   std::map<std::string, torch::Tensor> start_costs;
   if (o.frame_weight > 0) {
@@ -366,7 +387,7 @@ RaplModel train_rapl(const DatasetFeatures& f, const std::vector<prefs::Triplet>
   const auto objective = [&](const std::vector<prefs::Triplet>& ts, torch::Tensor* d_closer, torch::Tensor* d_farther) {
     auto [dc, df] = distances(m, f, ts);
     torch::Tensor loss = bt_loss(dc, df);
-    if (o.demo_weight > 0) loss = loss + o.demo_weight * demo_loss(m, f, demos, ts);
+    if (o.demo_weight > 0) loss = loss + o.demo_weight * demo_loss(m, f, demos, ts, o.demo_on_distance);
     if (o.frame_weight > 0 || o.time_weight > 0) {
       std::set<std::string> ids;
       for (const auto& t : ts) ids.insert({t.anchor, t.closer, t.farther});
@@ -444,6 +465,7 @@ RaplModel train_rapl(const DatasetFeatures& f, const std::vector<prefs::Triplet>
     h.train_loss.push_back(sum / static_cast<double>(steps));
     h.val_loss.push_back(val_loss);
     h.val_accuracy.push_back((vc < vf).to(torch::kDouble).mean().item<double>());
+    if (history && !demo_features.empty()) h.val_return_accuracy.push_back(return_accuracy(m, f, demos, val));
     if (val_loss < best) {
       best = val_loss;
       h.best_epoch = epoch;
@@ -469,10 +491,18 @@ RaplModel train_rapl(const DatasetFeatures& f, const std::vector<prefs::Triplet>
 }
 
 torch::Tensor demo_anchored_loss(const RaplModel& m, const DatasetFeatures& f, const std::vector<torch::Tensor>& demos,
-                                 const std::vector<prefs::Triplet>& ts) {
+                                 const std::vector<prefs::Triplet>& ts, bool on_distance) {
   check_ids(f, ts);
   if (demos.empty()) throw std::invalid_argument("demo_anchored_loss: no demos");
-  return demo_loss(m, f, stack(demos), ts);
+  return demo_loss(m, f, stack(demos), ts, on_distance);
+}
+
+double return_triplet_accuracy(const RaplModel& m, const DatasetFeatures& f, const std::vector<torch::Tensor>& demos,
+                               const std::vector<prefs::Triplet>& ts) {
+  check_ids(f, ts);
+  if (demos.empty()) throw std::invalid_argument("return_triplet_accuracy: no demos");
+  torch::NoGradGuard no_grad;
+  return return_accuracy(m, f, stack(demos), ts);
 }
 
 double triplet_accuracy(const RaplModel& m, const DatasetFeatures& f, const std::vector<prefs::Triplet>& ts) {

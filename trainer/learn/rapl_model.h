@@ -72,7 +72,12 @@ struct RaplTrainOptions {
   /// videos, the user ranks (demo, better, worse) the same way, so the term asks the OT distance
   /// to the closest demo (the quantity the reward uses) to follow each implied pair:
   /// softplus(min_e d(e, better) - min_e d(e, worse)). No labels beyond the triplets.
+  /// By default the term is the Bradley-Terry loss on the OT reward's returns, as RLHF's is on
+  /// its own: R(x) = sum_t r_t = -n_x min_e d(e, x) and softplus(R(worse) - R(better)).
   double demo_weight = 0.0;
+  /// The demo-anchored term on the distance, softplus(D(better) - D(worse)) with
+  /// D(x) = min_e d(e, x): the form before 2026-12-19, n_x times flatter.
+  bool demo_on_distance = false;
   /// Weight of a term keeping each training video's frame-to-frame cost matrix at its PCA-start
   /// value (0: off): the triplets move videos apart, this keeps the frames within a video arranged
   /// as the backbone had them (docs/reward-learning.md has the measurements).
@@ -93,6 +98,9 @@ struct RaplTrainOptions {
 
 struct RaplTrainHistory {
   std::vector<double> train_loss, val_loss, val_accuracy;  ///< per epoch
+  /// Per epoch when demos were given: the fraction of validation triplets whose closer video
+  /// has the higher OT reward return against the closest demo (the ranking the reward makes).
+  std::vector<double> val_return_accuracy;
   int best_epoch = -1;
   std::size_t train_triplets = 0, val_triplets = 0;
 };
@@ -109,11 +117,19 @@ RaplModel train_rapl(const DatasetFeatures& features, const std::vector<prefs::T
                      const std::vector<torch::Tensor>& demos = {}, Backbone* backbone = nullptr);
 
 /// The demo-anchored term of the loss (RaplTrainOptions::demo_weight) for these triplets: mean
-/// over the three orderings each implies of softplus(D(better) - D(worse)), with D(x) the OT
-/// distance of x to its closest demo.
+/// over the three orderings each implies of softplus(R(worse) - R(better)), with
+/// R(x) = -n_x D(x) the return of x's OT reward and D(x) the OT distance of x to its closest
+/// demo; with `on_distance`, softplus(D(better) - D(worse)).
 torch::Tensor demo_anchored_loss(const RaplModel& model, const DatasetFeatures& features,
                                  const std::vector<torch::Tensor>& demos,
-                                 const std::vector<prefs::Triplet>& triplets);
+                                 const std::vector<prefs::Triplet>& triplets, bool on_distance = false);
+
+/// Fraction of `triplets` whose closer video has the higher OT reward return against the
+/// closest of `demos` (R(closer) > R(farther), R(x) = sum_t r_t): the ranking the reward makes,
+/// as `rapl eval`'s held-out triplet accuracy counts it. NaN for no triplets.
+/// @throws std::invalid_argument without demos; std::runtime_error for unknown episodes.
+double return_triplet_accuracy(const RaplModel& model, const DatasetFeatures& features,
+                               const std::vector<torch::Tensor>& demos, const std::vector<prefs::Triplet>& triplets);
 
 /// The time-contrastive term (RaplTrainOptions::time_weight) of one embedded video (T x dim):
 /// mean over frames t of -log(sum_{0<|u-t|<=window} e^{s_tu} / sum_{u != t} e^{s_tu}), with

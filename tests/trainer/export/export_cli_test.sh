@@ -30,6 +30,12 @@ expect_ok "prefs" "$RAPL" prefs simulate --data "$D" --triplets 20 --seed 1 --ou
 expect_ok "train" "$RAPL" train rapl -q --data "$D" --prefs "$WORK/p.jsonl" --backbone "$BACKBONE" --epochs 3 --out "$M"
 expect_ok "train with the demo-anchored term" "$RAPL" train rapl -q --data "$D" --prefs "$WORK/p.jsonl" \
   --backbone "$BACKBONE" --epochs 2 --demos "$E" --demo-weight 1 --loss-epsilon 0.3 --out "$WORK/anchored.pt"
+out=$("$RAPL" train rapl -q --data "$D" --prefs "$WORK/p.jsonl" --backbone "$BACKBONE" --epochs 2 --demos "$E" \
+  --demo-weight 1 --loss-epsilon 0.3 --demo-distance --out "$WORK/anchored-distance.pt" 2>&1)
+[[ "$out" == *"validation return accuracy"* ]] && pass "training with demos prints the validation return accuracy" \
+  || fail "no validation return accuracy: $out"
+cmp -s "$WORK/anchored.pt" "$WORK/anchored-distance.pt" && fail "--demo-distance trained the same model" \
+  || pass "--demo-distance trains its own model"
 expect_fail "demo weight without demos" "--demo-weight 1.000000 needs --demos" \
   "$RAPL" train rapl -q --data "$D" --prefs "$WORK/p.jsonl" --backbone "$BACKBONE" --demo-weight 1 --out "$WORK/no.pt"
 [ ! -e "$WORK/no.pt" ] && pass "refused training wrote no model" || fail "refused training wrote $WORK/no.pt"

@@ -258,12 +258,22 @@ TEST(RaplTrain, DemoAnchoredLossOfHandComputedTriplet) {
   const RaplModel m = identity_model();
   const double c45 = std::sqrt(0.5), da = 0, dc = (1 - c45) / 2, dx = 1 - c45;
   const auto sp = [](double z) { return std::log1p(std::exp(z)); };
-  const double expected = (sp(da - dc) + sp(da - dx) + sp(dc - dx)) / 3;
+  // The default form is Bradley-Terry on the returns R(v) = -n D(v), n = 2 frames per video:
+  // softplus(R(worse) - R(better)) = softplus(2 (D(better) - D(worse))).
+  const double expected = (sp(2 * (da - dc)) + sp(2 * (da - dx)) + sp(2 * (dc - dx))) / 3;
   EXPECT_NEAR(demo_anchored_loss(m, f, demos, {{"a", "c", "x", "", "", ""}}).item<double>(), expected, 1e-3);
   // The order of the triplet matters: ranking x above c flips the last pair.
-  const double flipped = (sp(da - dx) + sp(da - dc) + sp(dx - dc)) / 3;
+  const double flipped = (sp(2 * (da - dx)) + sp(2 * (da - dc)) + sp(2 * (dx - dc))) / 3;
   EXPECT_NEAR(demo_anchored_loss(m, f, demos, {{"a", "x", "c", "", "", ""}}).item<double>(), flipped, 1e-3);
+  // The distance form (--demo-distance): softplus(D(better) - D(worse)).
+  const double on_distance = (sp(da - dc) + sp(da - dx) + sp(dc - dx)) / 3;
+  EXPECT_NEAR(demo_anchored_loss(m, f, demos, {{"a", "c", "x", "", "", ""}}, true).item<double>(), on_distance, 1e-3);
   EXPECT_THROW(demo_anchored_loss(m, f, {}, {{"a", "c", "x", "", "", ""}}), std::invalid_argument);
+  // The reward's ranking of a triplet: R(c) = -2 dc > R(x) = -2 dx.
+  EXPECT_EQ(return_triplet_accuracy(m, f, demos, {{"a", "c", "x", "", "", ""}}), 1.0);
+  EXPECT_EQ(return_triplet_accuracy(m, f, demos, {{"a", "x", "c", "", "", ""}, {"a", "c", "x", "", "", ""}}), 0.5);
+  EXPECT_THROW(return_triplet_accuracy(m, f, {}, {{"a", "c", "x", "", "", ""}}), std::invalid_argument);
+  EXPECT_THROW(return_triplet_accuracy(m, f, demos, {{"a", "c", "nope", "", "", ""}}), std::runtime_error);
 }
 
 TEST(RaplTrain, DemoAnchoredTermOrdersVideosByTheirClosestDemo) {
@@ -284,13 +294,21 @@ TEST(RaplTrain, DemoAnchoredTermOrdersVideosByTheirClosestDemo) {
   o.seed = 3;
   o.progress = false;
   const auto ts = triplets(f, 60, false, 4);
-  const RaplModel plain = train_rapl(f, ts, o, nullptr);
+  RaplTrainHistory plain_history;
+  const RaplModel plain = train_rapl(f, ts, o, &plain_history);
+  EXPECT_TRUE(plain_history.val_return_accuracy.empty());
   EXPECT_TRUE(torch::equal(plain.weight, train_rapl(f, ts, o, nullptr, demos).weight));
   o.learning_rate = 0;  // the PCA start, unchanged
   const RaplModel start = train_rapl(f, ts, o, nullptr);
   o.learning_rate = RaplTrainOptions{}.learning_rate;
   o.demo_weight = 1.0;
-  const RaplModel anchored = train_rapl(f, ts, o, nullptr, demos);
+  RaplTrainHistory h;
+  const RaplModel anchored = train_rapl(f, ts, o, &h, demos);
+  // With demos, every epoch also records the reward's ranking of the validation triplets.
+  ASSERT_EQ(h.val_return_accuracy.size(), static_cast<std::size_t>(o.epochs));
+  for (double a : h.val_return_accuracy) EXPECT_TRUE(a >= 0 && a <= 1) << a;
+  const auto val = std::vector<prefs::Triplet>{};
+  EXPECT_TRUE(std::isnan(return_triplet_accuracy(anchored, f, demos, val)));
   // Kendall-style pair agreement of -D(x) with the return over held-out episodes.
   const auto agreement = [&](const RaplModel& m) {
     std::vector<std::pair<double, double>> v;  // (return, -D)
