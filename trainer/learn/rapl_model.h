@@ -69,11 +69,10 @@ struct RaplTrainOptions {
   double anchor_weight = 1e-2; ///< L2 pull of the head towards its PCA initialisation
   /// Weight of the demo-anchored term (0: the paper's loss alone). Every triplet a > c > f
   /// implies the orderings a > c, a > f, c > f; with the expert demos as the user's preferred
-  /// videos, the user ranks (demo, better, worse) the same way, so the term asks the OT distance
-  /// to the closest demo (the quantity the reward uses) to follow each implied pair:
-  /// softplus(min_e d(e, better) - min_e d(e, worse)). No labels beyond the triplets.
-  /// By default the term is the Bradley-Terry loss on the OT reward's returns, as RLHF's is on
-  /// its own: R(x) = sum_t r_t = -n_x min_e d(e, x) and softplus(R(worse) - R(better)).
+  /// videos, the user ranks (demo, better, worse) the same way, so the term asks the OT reward
+  /// against the closest demo to follow each implied pair. It is the Bradley-Terry loss on the
+  /// reward's returns, as RLHF's is on its own: R(x) = sum_t r_t = -n_x min_e d(e, x) and
+  /// softplus(R(worse) - R(better)). No labels beyond the triplets.
   double demo_weight = 0.0;
   /// The demo-anchored term on the distance, softplus(D(better) - D(worse)) with
   /// D(x) = min_e d(e, x): the form before 2026-12-19, n_x times flatter.
