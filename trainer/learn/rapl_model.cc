@@ -73,15 +73,15 @@ std::pair<torch::Tensor, torch::Tensor> distances(const RaplModel& m, const Data
 
 // Distance of each video to its closest demo, min_e d(e, x) (the gradient flows through the
 // argmin, as the reward uses that demo). Pair (video i, demo j) sits at i * demos + j. With
-// `returns`, the OT reward's return instead: R(x) = sum_t r_t = -n_x min_e d(e, x).
+// `times_length`, n_x min_e d(e, x) instead: minus the return R(x) = sum_t r_t of x's OT reward.
 torch::Tensor closest_demo_distance(const RaplModel& m, const Batch& demos,
-                                    const std::vector<const torch::Tensor*>& videos, bool returns = false) {
+                                    const std::vector<const torch::Tensor*>& videos, bool times_length = false) {
   const long nd = demos.x.size(0), nv = static_cast<long>(videos.size());
   const Batch v = stack(videos);
   const TorchOtResult r = entropic_ot(m.embed(v.x).repeat_interleave(nd, 0), m.embed(demos.x).repeat({nv, 1, 1}),
                                       m.ot, v.len.repeat_interleave(nd), demos.len.repeat({nv}));
   const torch::Tensor d = std::get<0>(r.total_cost.view({nv, nd}).min(1));
-  return returns ? -v.len.to(d.scalar_type()) * d : d;
+  return times_length ? v.len.to(d.scalar_type()) * d : d;
 }
 
 // The demo-anchored term: every ordering a triplet implies (anchor > closer > farther) with the
@@ -101,9 +101,9 @@ torch::Tensor demo_loss(const RaplModel& m, const DatasetFeatures& f, const Batc
     better.insert(better.end(), {a, a, c});
     worse.insert(worse.end(), {c, w, w});
   }
-  // Both forms as softplus(s(better) - s(worse)) of a score s that is lower for better videos.
-  const torch::Tensor d = on_distance ? closest_demo_distance(m, demos, videos)
-                                      : -closest_demo_distance(m, demos, videos, true);
+  // Both forms as softplus(s(better) - s(worse)) of a score s that is lower for better videos:
+  // D, or -R = n D.
+  const torch::Tensor d = closest_demo_distance(m, demos, videos, !on_distance);
   const torch::Tensor b = torch::tensor(better), k = torch::tensor(worse);
   return torch::nn::functional::softplus(d.index_select(0, b) - d.index_select(0, k)).mean();
 }
@@ -118,9 +118,10 @@ double return_accuracy(const RaplModel& m, const DatasetFeatures& f, const Batch
     farther.push_back(&f.at(t.farther).features);
   }
   if (ts.empty()) return std::nan("");
-  const torch::Tensor rc = closest_demo_distance(m, demos, closer, true);
-  const torch::Tensor rf = closest_demo_distance(m, demos, farther, true);
-  return (rc > rf).to(torch::kDouble).mean().item<double>();
+  // R(closer) > R(farther), with -R = n D.
+  const torch::Tensor cc = closest_demo_distance(m, demos, closer, true);
+  const torch::Tensor cf = closest_demo_distance(m, demos, farther, true);
+  return (cc < cf).to(torch::kDouble).mean().item<double>();
 }
 
 // -log P(closer > farther | anchor) with P = e^{-d_c} / (e^{-d_c} + e^{-d_f}).
