@@ -2,6 +2,7 @@
 #include <cstdio>
 #include <memory>
 #include <numeric>
+#include <string>
 
 #include "trainer/cli/commands.h"
 #include "trainer/graph/graph_backbone.h"
@@ -14,6 +15,14 @@
 
 namespace rapl::cli {
 namespace fs = std::filesystem;
+
+namespace {
+std::string fmt_weight(double w) {
+  char s[32];
+  std::snprintf(s, sizeof s, "%g", w);
+  return s;
+}
+}  // namespace
 
 void add_learn_commands(CLI::App& app, int* /*status*/) {
   auto o = std::make_shared<learn::PretrainOptions>();
@@ -98,9 +107,10 @@ void add_learn_commands(CLI::App& app, int* /*status*/) {
       ->capture_default_str();
   rapl_cmd->add_option("--time-window", t->options.time_window, "frames either side that count as neighbours")
       ->capture_default_str();
-  rapl_cmd->add_option("--demos", t->demos, "expert demos (needed by --demo-weight > 0)");
+  rapl_cmd->add_option("--demos", t->demos, "expert demos (needed unless --demo-weight 0)");
   rapl_cmd->add_option("--demo-weight", t->options.demo_weight,
-                       "weight of the demo-anchored term: the triplets' orderings with the closest demo as anchor")
+                       "weight of the demo-anchored term: the triplets' orderings with the closest demo as anchor "
+                       "(0: the paper's loss alone)")
       ->capture_default_str();
   rapl_cmd->add_flag("--demo-distance", t->options.demo_on_distance,
                      "demo-anchored term on the distance to the closest demo instead of the reward's return");
@@ -113,7 +123,9 @@ void add_learn_commands(CLI::App& app, int* /*status*/) {
   rapl_cmd->callback([t] {
     if (fs::exists(t->out)) throw std::runtime_error(t->out.string() + ": already exists; nothing was written");
     if (t->options.demo_weight > 0 && t->demos.empty())
-      throw std::runtime_error("--demo-weight " + std::to_string(t->options.demo_weight) + " needs --demos");
+      throw std::runtime_error("the loss's demo-anchored term (--demo-weight " + fmt_weight(t->options.demo_weight) +
+                               ") needs --demos, the expert demos the reward is taken against; "
+                               "--demo-weight 0 trains on the paper's loss alone");
     t->options.progress = !t->quiet;
     auto backbone = graph::load_backbone_any(t->backbone);
     const auto features = learn::dataset_features(t->data, *backbone, !t->quiet, t->last_stage);

@@ -470,6 +470,8 @@ void write_experiment_report(const ExperimentResult& r, const ExperimentOptions&
   if (o.rapl.demo_weight > 0)
     md << "; RAPL's demo-anchored term weighted " << o.rapl.demo_weight
        << (o.rapl.demo_on_distance ? " (on the distance)" : " (on returns)");
+  else
+    md << "; RAPL on the paper's loss alone (no demo-anchored term)";
   if (o.rapl.frame_weight > 0) md << "; RAPL's frame term weighted " << o.rapl.frame_weight;
   if (o.rapl.time_weight > 0)
     md << "; RAPL's time-contrastive term weighted " << o.rapl.time_weight << " (window " << o.rapl.time_window << ")";

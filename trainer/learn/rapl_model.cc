@@ -320,7 +320,8 @@ RaplModel train_rapl(const DatasetFeatures& f, const std::vector<prefs::Triplet>
   if (o.loss_epsilon < 0 || !std::isfinite(o.loss_epsilon))
     throw std::invalid_argument("loss epsilon must be finite and >= 0 (0: the reward epsilon)");
   if (o.demo_weight > 0 && demo_features.empty())
-    throw std::invalid_argument("the demo-anchored term (demo weight > 0) needs the expert demos");
+    throw std::invalid_argument(
+        "the demo-anchored term (demo weight > 0, the default) needs the expert demos; demo weight 0 trains on the paper's loss alone");
   for (std::size_t i = 0; i < demo_features.size(); ++i)
     if (demo_features[i].dim() != 2 || demo_features[i].size(0) < 1 || demo_features[i].size(1) != f.dim ||
         !torch::isfinite(demo_features[i]).all().item<bool>())

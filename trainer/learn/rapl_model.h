@@ -67,13 +67,15 @@ struct RaplTrainOptions {
   int epochs = 100;
   double validation_fraction = 0.2;
   double anchor_weight = 1e-2; ///< L2 pull of the head towards its PCA initialisation
-  /// Weight of the demo-anchored term (0: the paper's loss alone). Every triplet a > c > f
-  /// implies the orderings a > c, a > f, c > f; with the expert demos as the user's preferred
-  /// videos, the user ranks (demo, better, worse) the same way, so the term asks the OT reward
-  /// against the closest demo to follow each implied pair. It is the Bradley-Terry loss on the
-  /// reward's returns, as RLHF's is on its own: R(x) = sum_t r_t = -n_x min_e d(e, x) and
-  /// softplus(R(worse) - R(better)). No labels beyond the triplets.
-  double demo_weight = 0.0;
+  /// Weight of the demo-anchored term beside the paper's triplet loss (0: the paper's loss
+  /// alone). Every triplet a > c > f implies the orderings a > c, a > f, c > f; with the expert
+  /// demos as the user's preferred videos, the user ranks (demo, better, worse) the same way, so
+  /// the term asks the OT reward against the closest demo to follow each implied pair. It is the
+  /// Bradley-Terry loss on the reward's returns, as RLHF's is on its own:
+  /// R(x) = sum_t r_t = -n_x min_e d(e, x) and softplus(R(worse) - R(better)). No labels beyond
+  /// the triplets. 1 by default since 2026-12-20: validation triplets choose it over 0 on every
+  /// dataset measured (docs/reward-learning.md); it needs the demos.
+  double demo_weight = 1.0;
   /// The demo-anchored term on the distance, softplus(D(better) - D(worse)) with
   /// D(x) = min_e d(e, x): the form before 2026-12-19, n_x times flatter.
   bool demo_on_distance = false;

@@ -27,7 +27,11 @@ D=$WORK/avoid E=$WORK/experts M=$WORK/model.pt A=$WORK/robot.rapl
 expect_ok "record" "$RAPL" sim record -q --task avoid --episodes 24 --heldout 4 --length 20 --seed 5 --out "$D"
 expect_ok "record experts" "$RAPL" sim record -q --task avoid --episodes 3 --expert --length 20 --seed 6 --out "$E"
 expect_ok "prefs" "$RAPL" prefs simulate --data "$D" --triplets 20 --seed 1 --out "$WORK/p.jsonl"
-expect_ok "train" "$RAPL" train rapl -q --data "$D" --prefs "$WORK/p.jsonl" --backbone "$BACKBONE" --epochs 3 --out "$M"
+expect_ok "train" "$RAPL" train rapl -q --data "$D" --prefs "$WORK/p.jsonl" --backbone "$BACKBONE" --epochs 3 --demos "$E" --out "$M"
+expect_ok "train on the paper's loss alone" "$RAPL" train rapl -q --data "$D" --prefs "$WORK/p.jsonl" --backbone "$BACKBONE" \
+  --epochs 3 --demo-weight 0 --out "$WORK/paper.pt"
+cmp -s "$M" "$WORK/paper.pt" && fail "the default loss trained the paper's-loss model" \
+  || pass "the default loss (with the demo-anchored term) trains its own model"
 expect_ok "train with the demo-anchored term" "$RAPL" train rapl -q --data "$D" --prefs "$WORK/p.jsonl" \
   --backbone "$BACKBONE" --epochs 2 --demos "$E" --demo-weight 1 --loss-epsilon 0.3 --out "$WORK/anchored.pt"
 out=$("$RAPL" train rapl -q --data "$D" --prefs "$WORK/p.jsonl" --backbone "$BACKBONE" --epochs 2 --demos "$E" \
@@ -36,11 +40,13 @@ out=$("$RAPL" train rapl -q --data "$D" --prefs "$WORK/p.jsonl" --backbone "$BAC
   || fail "no validation return accuracy: $out"
 cmp -s "$WORK/anchored.pt" "$WORK/anchored-distance.pt" && fail "--demo-distance trained the same model" \
   || pass "--demo-distance trains its own model"
-expect_fail "demo weight without demos" "--demo-weight 1.000000 needs --demos" \
-  "$RAPL" train rapl -q --data "$D" --prefs "$WORK/p.jsonl" --backbone "$BACKBONE" --demo-weight 1 --out "$WORK/no.pt"
+expect_fail "the default loss without demos" "demo-anchored term \(--demo-weight 1\) needs --demos.*--demo-weight 0 trains on the paper's loss alone" \
+  "$RAPL" train rapl -q --data "$D" --prefs "$WORK/p.jsonl" --backbone "$BACKBONE" --out "$WORK/no.pt"
+expect_fail "demo weight without demos" "--demo-weight 2.5\) needs --demos" \
+  "$RAPL" train rapl -q --data "$D" --prefs "$WORK/p.jsonl" --backbone "$BACKBONE" --demo-weight 2.5 --out "$WORK/no.pt"
 [ ! -e "$WORK/no.pt" ] && pass "refused training wrote no model" || fail "refused training wrote $WORK/no.pt"
 expect_fail "negative time-contrastive weight" "time-contrastive weight must be finite and >= 0" \
-  "$RAPL" train rapl -q --data "$D" --prefs "$WORK/p.jsonl" --backbone "$BACKBONE" --time-weight -1 --out "$WORK/no.pt"
+  "$RAPL" train rapl -q --data "$D" --prefs "$WORK/p.jsonl" --backbone "$BACKBONE" --demo-weight 0 --time-weight -1 --out "$WORK/no.pt"
 [ ! -e "$WORK/no.pt" ] && pass "refused time-contrastive training wrote no model" || fail "refused training wrote $WORK/no.pt"
 expect_ok "export" "$RAPL" export -q --model "$M" --demos "$E" --calib-data "$D" --calib-frames 64 --out "$A"
 out=$("$RAPL" inspect "$A")
@@ -80,7 +86,7 @@ expect_fail "check with a truncated artifact" "truncated" "$RUNTIME" check --art
 # last stage; export puts it into the encoder, and the runtime's int8 rewards follow the trainer's.
 LS=$WORK/last-stage.pt LA=$WORK/last-stage.rapl
 expect_ok "train the last-stage variant" "$RAPL" train rapl -q --data "$D" --prefs "$WORK/p.jsonl" --backbone "$BACKBONE" \
-  --epochs 2 --last-stage --last-stage-lr 1e-3 --out "$LS"
+  --epochs 2 --demos "$E" --last-stage --last-stage-lr 1e-3 --out "$LS"
 out=$("$RAPL" reward --model "$LS" --demos "$E" --video "$V" 2>&1)
 [[ "$out" == *"(rapl-last-stage)"* && "$(grep -c '^[0-9]' <<<"$out")" -eq 20 ]] && pass "reward of the last-stage variant" \
   || fail "reward of the last-stage variant: $out"

@@ -315,6 +315,7 @@ struct LastStageProblem {
   }();
   RaplTrainOptions options = [] {
     RaplTrainOptions o;
+    o.demo_weight = 0;  // the paper's loss alone: the problem has no demos
     o.embedding_dim = 8;
     o.epochs = 3;
     o.batch = 8;

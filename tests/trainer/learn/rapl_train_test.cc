@@ -57,6 +57,7 @@ std::vector<prefs::Triplet> triplets(const DatasetFeatures& f, int n, bool heldo
 TEST(RaplTrain, SeparatesHeldOutTriplets) {
   const DatasetFeatures f = synthetic(80, 1);
   RaplTrainOptions o;
+  o.demo_weight = 0;  // the paper's loss alone
   o.embedding_dim = 4;
   o.epochs = 40;
   o.epsilon = 0.1;
@@ -74,9 +75,11 @@ TEST(RaplTrain, SeparatesHeldOutTriplets) {
   EXPECT_LT(h.val_loss[h.best_epoch], h.val_loss[0]);
 }
 
-// Three epochs of a 4-d head, seed 7: enough to tell two trainings apart.
+// Three epochs of a 4-d head, seed 7, the paper's loss alone (these problems have no demos):
+// enough to tell two trainings apart.
 RaplTrainOptions short_run() {
   RaplTrainOptions o;
+  o.demo_weight = 0;
   o.embedding_dim = 4;
   o.epochs = 3;
   o.seed = 7;
@@ -288,7 +291,10 @@ TEST(RaplTrain, DemoAnchoredTermOrdersVideosByTheirClosestDemo) {
       if (top.manifest.episodes[i].gt_return > 0.9) demos.push_back(top.episodes[i].features);
   }
   ASSERT_GE(demos.size(), 2u);
+  // The default loss has the term, so it needs the demos.
+  EXPECT_THROW(train_rapl(f, triplets(f, 20, false, 4), RaplTrainOptions{}, nullptr), std::invalid_argument);
   RaplTrainOptions o;
+  o.demo_weight = 0;  // the paper's loss alone first
   o.embedding_dim = 2;
   o.epochs = 20;
   o.seed = 3;
@@ -353,6 +359,7 @@ TEST(RaplTrain, DemoAnchoredTermOrdersVideosByTheirClosestDemo) {
 TEST(RaplTrain, BadInputIsRefused) {
   const DatasetFeatures f = synthetic(10, 9);
   RaplTrainOptions o;
+  o.demo_weight = 0;  // no demos here: each refusal below is for its own reason
   o.progress = false;
   o.embedding_dim = 4;
   EXPECT_THROW(train_rapl(f, {{"ep-1000", "ep-1001", "ep-404", "", "", ""}, {"ep-1000", "ep-1001", "ep-1002", "", "", ""}}, o, nullptr),

@@ -303,6 +303,15 @@ TEST(ExperimentReport, WithoutFigureVideosLinksOnlyTheSummaryPlots) {
   EXPECT_NE(md.find("(rho-bars.png)"), std::string::npos);
   EXPECT_EQ(md.find("coupling.png"), std::string::npos);
   EXPECT_FALSE(fs::exists(out / "coupling.png"));
+  // The header says which RAPL loss the rows are: the default has the demo-anchored term.
+  EXPECT_NE(md.find("RAPL's demo-anchored term weighted 1 (on returns)"), std::string::npos);
+  o.rapl.demo_weight = 0;
+  const fs::path paper = dir / "report-paper";
+  learn::write_experiment_report(r, o, paper);
+  std::ifstream paper_in(paper / "report.md");
+  const std::string paper_md((std::istreambuf_iterator<char>(paper_in)), {});
+  EXPECT_NE(paper_md.find("RAPL on the paper's loss alone"), std::string::npos);
+  EXPECT_EQ(paper_md.find("demo-anchored term weighted"), std::string::npos);
 }
 
 }  // namespace
