@@ -5,6 +5,7 @@
 #include <map>
 #include <sstream>
 #include <stdexcept>
+#include <tuple>
 
 #include "shared/random/rng.h"
 #include "trainer/cli/progress.h"
@@ -78,9 +79,21 @@ torch::Tensor closest_demo_distance(const RaplModel& m, const Batch& demos,
                                     const std::vector<const torch::Tensor*>& videos, bool times_length = false) {
   const long nd = demos.x.size(0), nv = static_cast<long>(videos.size());
   const Batch v = stack(videos);
-  const TorchOtResult r = entropic_ot(m.embed(v.x).repeat_interleave(nd, 0), m.embed(demos.x).repeat({nv, 1, 1}),
-                                      m.ot, v.len.repeat_interleave(nd), demos.len.repeat({nv}));
-  const torch::Tensor d = std::get<0>(r.total_cost.view({nv, nd}).min(1));
+  const torch::Tensor ev = m.embed(v.x), ed = m.embed(demos.x);
+  torch::Tensor d, closest;
+  {
+    // Every (video, demo) pair without autograd, to find each video's closest demo.
+    torch::NoGradGuard no_grad;
+    const TorchOtResult all = entropic_ot(ev.detach().repeat_interleave(nd, 0), ed.detach().repeat({nv, 1, 1}), m.ot,
+                                          v.len.repeat_interleave(nd), demos.len.repeat({nv}));
+    std::tie(d, closest) = all.total_cost.view({nv, nd}).min(1);
+  }
+  if (ev.requires_grad() || ed.requires_grad()) {
+    // The gradient of a minimum is the gradient at its argmin, so only the closest pairs are
+    // solved again with autograd: nv problems instead of nv x nd (the term's cost was ~5x the
+    // paper's loss before). Values agree with the no-grad pass to the Sinkhorn tolerance.
+    d = entropic_ot(ev, ed.index_select(0, closest), m.ot, v.len, demos.len.index_select(0, closest)).total_cost;
+  }
   return times_length ? v.len.to(d.scalar_type()) * d : d;
 }
 
