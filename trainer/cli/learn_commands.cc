@@ -22,6 +22,10 @@ std::string fmt_weight(double w) {
   std::snprintf(s, sizeof s, "%g", w);
   return s;
 }
+
+// RAPL's head trains on many small tensors, where libtorch's second intra-op thread costs more
+// than it gives (docs/benchmarks.md: 150 avoid triplets, 53.9 s on one thread, 71.1 s on two).
+constexpr const char* kThreadsHelp = "intra-op threads (1 is fastest here; results are deterministic per thread count)";
 }  // namespace
 
 void add_learn_commands(CLI::App& app, int* /*status*/) {
@@ -80,6 +84,7 @@ void add_learn_commands(CLI::App& app, int* /*status*/) {
   struct TrainArgs {
     fs::path data, prefs, backbone, out, demos;
     learn::RaplTrainOptions options;
+    int threads = 1;
     bool last_stage = false;
     bool quiet = false;
   };
@@ -119,6 +124,7 @@ void add_learn_commands(CLI::App& app, int* /*status*/) {
   rapl_cmd->add_option("--last-stage-lr", t->options.last_stage_learning_rate, "Adam learning rate of the last stage")
       ->capture_default_str();
   rapl_cmd->add_option("--seed", t->options.seed, "seed")->capture_default_str();
+  rapl_cmd->add_option("--threads", t->threads, kThreadsHelp)->check(CLI::Range(1, 256))->capture_default_str();
   rapl_cmd->add_flag("-q,--quiet", t->quiet, "no progress line");
   rapl_cmd->callback([t] {
     if (fs::exists(t->out)) throw std::runtime_error(t->out.string() + ": already exists; nothing was written");
@@ -127,6 +133,7 @@ void add_learn_commands(CLI::App& app, int* /*status*/) {
                                ") needs --demos, the expert demos the reward is taken against; "
                                "--demo-weight 0 trains on the paper's loss alone");
     t->options.progress = !t->quiet;
+    torch::set_num_threads(t->threads);
     auto backbone = graph::load_backbone_any(t->backbone);
     const auto features = learn::dataset_features(t->data, *backbone, !t->quiet, t->last_stage);
     const auto triplets = prefs::read_preferences(t->prefs);
@@ -192,6 +199,7 @@ void add_learn_commands(CLI::App& app, int* /*status*/) {
   auto e = std::make_shared<learn::ExperimentOptions>();
   auto report_dir = std::make_shared<fs::path>();
   auto equiet = std::make_shared<bool>(false);
+  auto ethreads = std::make_shared<int>(1);
   CLI::App* eval = app.add_subcommand(
       "eval", "train RAPL and RLHF over a triplet-count sweep and score every method on held-out videos");
   eval->add_option("--data", e->data, "training dataset (the preferences refer to it)")->required();
@@ -225,9 +233,11 @@ void add_learn_commands(CLI::App& app, int* /*status*/) {
   eval->add_option("--last-stage-lr", e->rapl.last_stage_learning_rate, "Adam learning rate of rapl-last-stage's last stage")
       ->capture_default_str();
   eval->add_option("--out", *report_dir, "report folder to write (must not exist)")->required();
+  eval->add_option("--threads", *ethreads, kThreadsHelp)->check(CLI::Range(1, 256))->capture_default_str();
   eval->add_flag("-q,--quiet", *equiet, "no progress lines");
-  eval->callback([e, report_dir, equiet] {
+  eval->callback([e, report_dir, equiet, ethreads] {
     e->progress = !*equiet;
+    torch::set_num_threads(*ethreads);
     const auto result = learn::run_experiment(*e);
     learn::write_experiment_report(result, *e, *report_dir);
     for (const auto& row : result.rows)

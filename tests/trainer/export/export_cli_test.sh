@@ -45,6 +45,8 @@ expect_fail "the default loss without demos" "demo-anchored term \(--demo-weight
 expect_fail "demo weight without demos" "--demo-weight 2.5\) needs --demos" \
   "$RAPL" train rapl -q --data "$D" --prefs "$WORK/p.jsonl" --backbone "$BACKBONE" --demo-weight 2.5 --out "$WORK/no.pt"
 [ ! -e "$WORK/no.pt" ] && pass "refused training wrote no model" || fail "refused training wrote $WORK/no.pt"
+expect_fail "zero threads" "--threads: Value 0 not in range 1 to 256" \
+  "$RAPL" train rapl -q --data "$D" --prefs "$WORK/p.jsonl" --backbone "$BACKBONE" --demos "$E" --threads 0 --out "$WORK/no.pt"
 expect_fail "negative time-contrastive weight" "time-contrastive weight must be finite and >= 0" \
   "$RAPL" train rapl -q --data "$D" --prefs "$WORK/p.jsonl" --backbone "$BACKBONE" --demo-weight 0 --time-weight -1 --out "$WORK/no.pt"
 [ ! -e "$WORK/no.pt" ] && pass "refused time-contrastive training wrote no model" || fail "refused training wrote $WORK/no.pt"
