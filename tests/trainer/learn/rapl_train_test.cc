@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <utility>
 
 #include "shared/random/rng.h"
 #include "tests/support/temp_dir.h"
@@ -354,6 +355,47 @@ TEST(RaplTrain, DemoAnchoredTermOrdersVideosByTheirClosestDemo) {
   EXPECT_THROW(train_rapl(f, ts, o, nullptr, {nan_demo}), std::invalid_argument);
   o.demo_weight = -1;
   EXPECT_THROW(train_rapl(f, ts, o, nullptr, demos), std::invalid_argument);
+}
+
+// The term solves only each video's closest demo with autograd (the others in a no-grad pass
+// that picks it). Its value and gradient must be those of the minimum over all demos, computed
+// here the long way, one OT problem at a time.
+TEST(RaplTrain, DemoTermGradientIsTheGradientOfTheMinimumOverDemos) {
+  const DatasetFeatures f = synthetic(24, 21);
+  const std::vector<torch::Tensor> demos = {f.episodes[0].features, f.episodes[1].features.slice(0, 0, 9),
+                                            f.episodes[2].features, f.episodes[3].features.slice(0, 2, 12)};
+  const auto ts = triplets(f, 6, false, 22);
+  RaplTrainOptions o = short_run();
+  o.learning_rate = 0;  // the PCA start
+  RaplModel m = train_rapl(f, ts, o, nullptr);
+  m.ot.tolerance = 0;  // both computations run the same fixed number of iterations
+  m.ot.max_iterations = 300;
+  m.weight = (m.weight + 0.1 * torch::sin(torch::arange(m.weight.numel()).view_as(m.weight).to(m.weight.dtype())))
+                 .detach()
+                 .set_requires_grad(true);
+  const torch::Tensor fast = demo_anchored_loss(m, f, demos, ts);
+  fast.backward();
+  const torch::Tensor fast_grad = m.weight.grad().clone();
+  m.weight.mutable_grad().zero_();
+
+  const auto neg_return = [&](const std::string& id) {  // -R(x) = n_x min_e d(e, x)
+    const torch::Tensor x = m.embed(f.at(id).features);
+    std::vector<torch::Tensor> d;
+    for (const auto& e : demos) d.push_back(entropic_ot(x.unsqueeze(0), m.embed(e).unsqueeze(0), m.ot).total_cost.squeeze(0));
+    return static_cast<double>(x.size(0)) * torch::stack(d).min();
+  };
+  std::vector<torch::Tensor> terms;
+  for (const auto& t : ts) {
+    const torch::Tensor a = neg_return(t.anchor), c = neg_return(t.closer), w = neg_return(t.farther);
+    for (const auto& [better, worse] : {std::pair{a, c}, std::pair{a, w}, std::pair{c, w}})
+      terms.push_back(torch::nn::functional::softplus(better - worse));
+  }
+  const torch::Tensor slow = torch::stack(terms).mean();
+  slow.backward();
+  EXPECT_NEAR(fast.item<double>(), slow.item<double>(), 1e-5 * std::abs(slow.item<double>()));
+  EXPECT_GT(fast_grad.abs().max().item<double>(), 1e-4) << "a gradient to compare";
+  EXPECT_TRUE(torch::allclose(fast_grad, m.weight.grad(), 1e-4, 1e-7))
+      << "max difference " << (fast_grad - m.weight.grad()).abs().max().item<double>();
 }
 
 TEST(RaplTrain, BadInputIsRefused) {
