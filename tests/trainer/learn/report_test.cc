@@ -197,6 +197,12 @@ TEST(Scores, RhoByCategoryAveragesEachCategorysVideos) {
   EXPECT_EQ(s.videos_by_category.at("disliked"), 1);
 }
 
+// The report.md that write_experiment_report put into `dir`.
+std::string read_report_md(const fs::path& dir) {
+  std::ifstream in(dir / "report.md");
+  return {std::istreambuf_iterator<char>(in), {}};
+}
+
 learn::ExperimentResult synthetic_result() {
   learn::ExperimentResult r;
   r.heldout_videos = 2;
@@ -251,8 +257,7 @@ TEST(ExperimentReport, WritesEveryFileReportMdLinks) {
   const fs::path out = dir / "report";
   learn::write_experiment_report(r, o, out);
 
-  std::ifstream md_in(out / "report.md");
-  const std::string md((std::istreambuf_iterator<char>(md_in)), {});
+  const std::string md = read_report_md(out);
   const std::regex link(R"(!\[[^\]]*\]\(([^)]+)\))");
   std::set<std::string> linked;
   for (auto it = std::sregex_iterator(md.begin(), md.end(), link); it != std::sregex_iterator(); ++it)
@@ -298,8 +303,7 @@ TEST(ExperimentReport, WithoutFigureVideosLinksOnlyTheSummaryPlots) {
   learn::ExperimentOptions o;
   const fs::path out = dir / "report";
   learn::write_experiment_report(r, o, out);
-  std::ifstream md_in(out / "report.md");
-  const std::string md((std::istreambuf_iterator<char>(md_in)), {});
+  const std::string md = read_report_md(out);
   EXPECT_NE(md.find("(rho-bars.png)"), std::string::npos);
   EXPECT_EQ(md.find("coupling.png"), std::string::npos);
   EXPECT_FALSE(fs::exists(out / "coupling.png"));
@@ -308,8 +312,7 @@ TEST(ExperimentReport, WithoutFigureVideosLinksOnlyTheSummaryPlots) {
   o.rapl.demo_weight = 0;
   const fs::path paper = dir / "report-paper";
   learn::write_experiment_report(r, o, paper);
-  std::ifstream paper_in(paper / "report.md");
-  const std::string paper_md((std::istreambuf_iterator<char>(paper_in)), {});
+  const std::string paper_md = read_report_md(paper);
   EXPECT_NE(paper_md.find("RAPL on the paper's loss alone"), std::string::npos);
   EXPECT_EQ(paper_md.find("demo-anchored term weighted"), std::string::npos);
 }
