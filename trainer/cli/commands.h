@@ -7,6 +7,11 @@
 
 namespace rapl::cli {
 
+/// Help of --recentre on the commands that take a model's reward against demos.
+inline constexpr const char* kRecentreHelp =
+    "re-centre the model's standardisation on these demos (learn::recentred_on): for another embodiment's "
+    "demos it removes that embodiment's feature offset; a no-op for the demos the model was trained against";
+
 void add_sim_commands(CLI::App& app, int* status);
 void add_data_commands(CLI::App& app, int* status);
 void add_prefs_commands(CLI::App& app, int* status);

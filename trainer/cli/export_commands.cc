@@ -32,6 +32,7 @@ void add_export_commands(CLI::App& app, int* /*status*/) {
   ex->add_option("--percentile", o->percentile, "percentile of the percentile method")->capture_default_str();
   ex->add_option("--max-frames", o->max_frames, "runtime episode capacity (0: twice the longest demo)")->capture_default_str();
   ex->add_option("--seed", o->seed, "seed of the calibration frame choice")->capture_default_str();
+  ex->add_flag("--recentre", o->recentre, kRecentreHelp);
   ex->add_flag("-q,--quiet", *quiet, "no progress line");
   ex->callback([o, method, quiet] {
     o->method = exporting::parse_calibration_method(*method);
@@ -63,6 +64,7 @@ void add_export_commands(CLI::App& app, int* /*status*/) {
     fs::path model, demos, data, backbone, out;
     int episodes = 20;
     std::string split = "heldout";
+    bool recentre = false;
   };
   auto x = std::make_shared<ExpectedArgs>();
   CLI::App* expected = app.add_subcommand(
@@ -74,12 +76,15 @@ void add_export_commands(CLI::App& app, int* /*status*/) {
   expected->add_option("--episodes", x->episodes, "episodes (first N of the split)")->capture_default_str();
   expected->add_option("--split", x->split, "heldout, train or all")->capture_default_str();
   expected->add_option("--backbone", x->backbone, "backbone file (default: the one the model names)");
+  expected->add_flag("--recentre", x->recentre, kRecentreHelp);
   expected->callback([x] {
-    const learn::RaplModel model = learn::load_model(x->model);
-    auto backbone = graph::load_backbone_any(x->backbone.empty() ? fs::path(model.backbone_file) : x->backbone);
-    const auto demos = learn::model_features(model, x->demos, *backbone);
-    std::vector<torch::Tensor> demo_embeddings;
-    for (const auto& e : demos.episodes) demo_embeddings.push_back(model.embed(e.features).detach());
+    const learn::RaplModel loaded = learn::load_model(x->model);
+    auto backbone = graph::load_backbone_any(x->backbone.empty() ? fs::path(loaded.backbone_file) : x->backbone);
+    const auto demos = learn::model_features(loaded, x->demos, *backbone);
+    std::vector<torch::Tensor> demo_features, demo_embeddings;
+    for (const auto& e : demos.episodes) demo_features.push_back(e.features);
+    const learn::RaplModel model = x->recentre ? learn::recentred_on(loaded, demo_features) : loaded;
+    for (const auto& f : demo_features) demo_embeddings.push_back(model.embed(f).detach());
     const auto data = learn::model_features(model, x->data, *backbone);
     nlohmann::json out;
     out["model"] = fs::absolute(x->model).string();

@@ -168,6 +168,7 @@ void add_learn_commands(CLI::App& app, int* /*status*/) {
   struct RewardArgs {
     fs::path model, demos, video, backbone;
     bool json = false;
+    bool recentre = false;
   };
   auto r = std::make_shared<RewardArgs>();
   CLI::App* reward = app.add_subcommand("reward", "per-frame OT reward of a video against the closest demo");
@@ -176,12 +177,14 @@ void add_learn_commands(CLI::App& app, int* /*status*/) {
   reward->add_option("--video", r->video, "video file")->required();
   reward->add_option("--backbone", r->backbone, "backbone file (default: the one the model names)");
   reward->add_flag("--json", r->json, "print JSON");
+  reward->add_flag("--recentre", r->recentre, kRecentreHelp);
   reward->callback([r] {
-    const learn::RaplModel model = learn::load_model(r->model);
-    auto backbone = graph::load_backbone_any(r->backbone.empty() ? fs::path(model.backbone_file) : r->backbone);
-    const auto demos = learn::model_features(model, r->demos, *backbone);
+    const learn::RaplModel loaded = learn::load_model(r->model);
+    auto backbone = graph::load_backbone_any(r->backbone.empty() ? fs::path(loaded.backbone_file) : r->backbone);
+    const auto demos = learn::model_features(loaded, r->demos, *backbone);
     std::vector<torch::Tensor> demo_features;
     for (const auto& e : demos.episodes) demo_features.push_back(e.features);
+    const learn::RaplModel model = r->recentre ? learn::recentred_on(loaded, demo_features) : loaded;
     const auto frames = data::read_video(r->video, demos.manifest.width, demos.manifest.height);
     int demo = -1;
     const torch::Tensor rew = learn::ot_reward(model, learn::extract_features(*backbone, frames, 64, model.last_stage != nullptr), demo_features, &demo);
@@ -232,6 +235,9 @@ void add_learn_commands(CLI::App& app, int* /*status*/) {
                  "also train and score rapl-last-stage (RAPL with the backbone's last stage trained too)");
   eval->add_option("--last-stage-lr", e->rapl.last_stage_learning_rate, "Adam learning rate of rapl-last-stage's last stage")
       ->capture_default_str();
+  eval->add_flag("--recentre", e->recentre,
+                 "with --eval-demos: re-centre the OT methods (RAPL, rapl-last-stage, pretrained-OT) on the "
+                 "evaluation embodiment's demos (rapl reward --recentre)");
   eval->add_option("--out", *report_dir, "report folder to write (must not exist)")->required();
   eval->add_option("--threads", *ethreads, kThreadsHelp)->check(CLI::Range(1, 256))->capture_default_str();
   eval->add_flag("-q,--quiet", *equiet, "no progress lines");

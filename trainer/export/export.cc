@@ -69,16 +69,21 @@ ExportReport export_artifact(const ExportOptions& o) {
                              std::to_string(demo_manifest.height) + " frames but " + o.calib_data.string() + " has " +
                              std::to_string(calib_manifest.width) + "x" + std::to_string(calib_manifest.height));
   }
-  const learn::RaplModel model = learn::load_model(o.model);
-  const fs::path backbone_file = o.backbone.empty() ? fs::path(model.backbone_file) : o.backbone;
+  const learn::RaplModel loaded = learn::load_model(o.model);
+  const fs::path backbone_file = o.backbone.empty() ? fs::path(loaded.backbone_file) : o.backbone;
   if (backbone_file.empty()) throw std::runtime_error(o.model.string() + " names no backbone file; pass --backbone");
   std::shared_ptr<learn::Backbone> backbone = graph::load_backbone_any(backbone_file);
   backbone->eval();
-  if (backbone->topology() != model.backbone_topology || learn::weights_digest(*backbone) != model.backbone_digest) {
-    throw std::runtime_error(o.model.string() + " was trained on backbone " + model.backbone_topology + " (digest " +
-                             std::to_string(model.backbone_digest) + "), but " + backbone_file.string() + " is " +
+  if (backbone->topology() != loaded.backbone_topology || learn::weights_digest(*backbone) != loaded.backbone_digest) {
+    throw std::runtime_error(o.model.string() + " was trained on backbone " + loaded.backbone_topology + " (digest " +
+                             std::to_string(loaded.backbone_digest) + "), but " + backbone_file.string() + " is " +
                              backbone->topology() + " (digest " + std::to_string(learn::weights_digest(*backbone)) + ")");
   }
+  // The reference demos, and the model re-centred on them (a no-op for its training demos).
+  const learn::DatasetFeatures demo_features = learn::model_features(loaded, o.demos, *backbone, o.progress);
+  std::vector<torch::Tensor> demo_tensors;
+  for (const learn::EpisodeFeatures& e : demo_features.episodes) demo_tensors.push_back(e.features);
+  const learn::RaplModel model = o.recentre ? learn::recentred_on(loaded, demo_tensors) : loaded;
 
   // The last-stage variant (rapl-last-stage): the encoder is the backbone with the model's
   // trained last stage; the model takes the frozen backbone's last-stage input maps.
@@ -132,7 +137,6 @@ ExportReport export_artifact(const ExportOptions& o) {
   a.graph = quantize_graph(ex.graph(), ranges);
 
   // Reference set: the trainer's float embedding of every demo.
-  const learn::DatasetFeatures demo_features = learn::model_features(model, o.demos, *backbone, o.progress);
   std::vector<std::vector<float>> demos;
   int longest = 0;
   for (const learn::EpisodeFeatures& e : demo_features.episodes) {

@@ -31,6 +31,9 @@ struct ExportOptions {
   double percentile = 99.99;
   int max_frames = 0;               ///< runtime episode capacity; 0: 2x the longest demo
   std::uint64_t seed = 0;
+  /// Re-centre the model on `demos` (learn::recentred_on: a no-op for the demos it was trained
+  /// against; for another embodiment's demos it follows them, as `rapl eval --recentre` does).
+  bool recentre = false;
   bool progress = true;
 };
 

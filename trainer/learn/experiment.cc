@@ -170,8 +170,9 @@ ExperimentResult run_experiment(const ExperimentOptions& o) {
   h.triplets = std::min<int>(o.heldout_triplets, static_cast<int>(heldout.size() * (heldout.size() - 1) * (heldout.size() - 2) / 6));
   h.seed = o.seed + 1000;
   h.include_heldout = true;
-  for (const auto& id : train_ids)
-    if (eval.manifest.find(id)) h.exclude.insert(id);
+  // Only the evaluation set's held-out videos (ids of another dataset are other videos).
+  for (const auto& e : eval.manifest.episodes)
+    if (e.split != "heldout") h.exclude.insert(e.id);
   const auto heldout_triplets = prefs::simulate_human(eval.manifest, h);
 
   ExperimentResult result;
@@ -180,9 +181,13 @@ ExperimentResult run_experiment(const ExperimentOptions& o) {
   result.eval_set = eval_dir.string();
   std::vector<torch::Tensor> demo_feats;
   for (const auto& e : demos.episodes) demo_feats.push_back(e.features);
-  // RAPL's demo-anchored term uses the training embodiment's demos (the videos it ranks).
+  // RAPL trains against the training embodiment's demos (the videos it ranks: the demo-anchored
+  // term, and the demo mean that re-centring starts from).
+  const bool other_demos = eval_demo_dir != o.demos;
+  result.recentred = other_demos && o.recentre;
+  if (other_demos) result.eval_demos = eval_demo_dir.string();
   const auto train_demos_for = [&](const std::vector<torch::Tensor>& eval_demos, bool maps) {
-    if (!(o.rapl.demo_weight > 0 && eval_demo_dir != o.demos)) return eval_demos;
+    if (!other_demos) return eval_demos;
     std::vector<torch::Tensor> out;
     for (const auto& e : dataset_features(o.demos, *backbone, o.progress, maps).episodes) out.push_back(e.features);
     return out;
@@ -197,6 +202,9 @@ ExperimentResult run_experiment(const ExperimentOptions& o) {
     for (const auto& e : dataset_features(eval_demo_dir, *backbone, o.progress, true).episodes) demo_maps.push_back(e.features);
     train_demo_maps = train_demos_for(demo_maps, true);
   }
+  // A model as its reward is scored: re-centred on the reward's demos (a no-op for the training demos).
+  const auto for_eval = [&](const RaplModel& m, const std::vector<torch::Tensor>& eval_demos) {
+    return o.recentre ? recentred_on(m, eval_demos) : m; };
   result.videos = pick_report_videos(eval.manifest, heldout, gt);
   const auto add_curves = [&](const std::string& method, int triplets, const RewardFn& fn) {
     for (auto& v : result.videos) v.curves.push_back({method, triplets, fn(v.id, eval.at(v.id).features)});
@@ -217,7 +225,9 @@ ExperimentResult run_experiment(const ExperimentOptions& o) {
   // Methods that use no preferences.
   result.rows.push_back(summarise("gt", 0, {score_method("gt", [&](const std::string& id, const torch::Tensor&) {
     return gt.at(id); }, eval, heldout, gt, heldout_triplets)}));
-  const RaplModel pre = pretrained_ot_model(train, o.rapl.epsilon > 0 ? TorchOtParams{o.rapl.epsilon, o.rapl.ot_iterations, 1e-6} : TorchOtParams{});
+  RaplModel pre0 = pretrained_ot_model(train, o.rapl.epsilon > 0 ? TorchOtParams{o.rapl.epsilon, o.rapl.ot_iterations, 1e-6} : TorchOtParams{});
+  pre0.demo_mean = demo_feature_mean(pre0, train_demo_feats);
+  const RaplModel pre = for_eval(pre0, demo_feats);
   const RewardFn pre_reward = [&](const std::string&, const torch::Tensor& x) {
     return to_vector(ot_reward(pre, x, demo_feats, nullptr)); };
   result.rows.push_back(summarise("pretrained-ot", 0, {score_method("pretrained-ot", pre_reward, eval, heldout, gt, heldout_triplets)}));
@@ -270,7 +280,7 @@ ExperimentResult run_experiment(const ExperimentOptions& o) {
       RaplTrainOptions ro = o.rapl;
       ro.seed = seed;
       ro.progress = false;
-      const RaplModel m = train_rapl(train, subset, ro, nullptr, train_demo_feats);
+      const RaplModel m = for_eval(train_rapl(train, subset, ro, nullptr, train_demo_feats), demo_feats);
       const RewardFn rapl_reward = [&](const std::string&, const torch::Tensor& x) {
         return to_vector(ot_reward(m, x, demo_feats, nullptr)); };
       rapl_scores.push_back(score_method("rapl", rapl_reward, eval, heldout, gt, heldout_triplets));
@@ -281,7 +291,7 @@ ExperimentResult run_experiment(const ExperimentOptions& o) {
         add_model_couplings("rapl", n, m);
       }
       if (o.last_stage) {
-        const RaplModel ls = train_rapl(train_maps, subset, ro, nullptr, train_demo_maps, backbone.get());
+        const RaplModel ls = for_eval(train_rapl(train_maps, subset, ro, nullptr, train_demo_maps, backbone.get()), demo_maps);
         const RewardFn ls_reward = [&](const std::string& id, const torch::Tensor&) {
           return to_vector(ot_reward(ls, eval_maps.at(id).features, demo_maps, nullptr)); };
         last_stage_scores.push_back(score_method("rapl-last-stage", ls_reward, eval, heldout, gt, heldout_triplets));
@@ -329,6 +339,10 @@ void write_experiment_report(const ExperimentResult& r, const ExperimentOptions&
   j["rapl_time_weight"] = o.rapl.time_weight;
   if (o.last_stage) j["rapl_last_stage_learning_rate"] = o.rapl.last_stage_learning_rate;
   j["rapl_time_window"] = o.rapl.time_window;
+  if (!r.eval_demos.empty()) {
+    j["eval_demos"] = r.eval_demos;
+    j["recentred"] = r.recentred;
+  }
   j["rows"] = nlohmann::ordered_json::array();
   for (const auto& row : r.rows) {
     nlohmann::ordered_json x;
@@ -472,6 +486,9 @@ void write_experiment_report(const ExperimentResult& r, const ExperimentOptions&
        << (o.rapl.demo_on_distance ? " (on the distance)" : " (on returns)");
   else
     md << "; RAPL on the paper's loss alone (no demo-anchored term)";
+  if (!r.eval_demos.empty())
+    md << (r.recentred ? "; reward taken against `" + r.eval_demos + "`, the OT methods re-centred on those demos"
+                       : "; reward taken against `" + r.eval_demos + "`, not re-centred");
   if (o.rapl.frame_weight > 0) md << "; RAPL's frame term weighted " << o.rapl.frame_weight;
   if (o.rapl.time_weight > 0)
     md << "; RAPL's time-contrastive term weighted " << o.rapl.time_weight << " (window " << o.rapl.time_window << ")";

@@ -29,6 +29,11 @@ struct ExperimentOptions {
   /// Also train and score the last-stage variant ("rapl-last-stage": the backbone's last stage
   /// trained with the head, on cached last-stage input maps) beside RAPL, same triplets and seeds.
   bool last_stage = false;
+  /// When the reward's demos are not the training demos (eval_demos given): re-centre RAPL's,
+  /// the last-stage variant's and pretrained-OT's standardisation on them (recentred_on). Off by
+  /// default: it lifts the 2D cross-embodiment rows and sinks Kuka Group (docs/reward-learning.md).
+  /// RLHF's per-frame rho cannot see a shift of its features' mean (its reward moves by a constant).
+  bool recentre = false;
   RlhfTrainOptions rlhf;
   TccTrainOptions tcc;
   bool progress = true;
@@ -77,6 +82,8 @@ struct ExperimentResult {
   std::vector<ExperimentRow> rows;
   int heldout_videos = 0;
   std::string train_set, eval_set;
+  std::string eval_demos;  ///< the reward's demos, when not the training demos
+  bool recentred = false;  ///< the OT methods were re-centred on eval_demos
   /// The figures' videos: the held-out preferred video with the highest GT return, then the
   /// disliked one with the lowest (by GT return alone when the category is missing). Methods
   /// trained on triplets enter with the largest triplet count, first seed. Each plan is taken

@@ -215,6 +215,7 @@ void save_model(const RaplModel& m, const std::filesystem::path& file) {
   a.write("inv_std", m.inv_std);
   a.write("weight", m.weight.detach());
   a.write("bias", m.bias.detach());
+  if (m.demo_mean.defined()) a.write("demo_mean", m.demo_mean);
   if (m.last_stage) {
     a.write("rapl.model.map_shape", torch::tensor(m.map_shape));
     for (const auto& [name, t] : last_stage_tensors(*m.last_stage)) a.write("last_stage." + name, t.detach());
@@ -249,6 +250,10 @@ RaplModel load_model(const std::filesystem::path& file) {
     if (!a.try_read(key, *t)) throw std::runtime_error(file.string() + ": missing tensor '" + key + "'");
   if (m.weight.dim() != 2 || m.weight.size(1) != m.mean.size(0) || m.bias.size(0) != m.weight.size(0))
     throw std::runtime_error(file.string() + ": inconsistent head shapes");
+  if (a.try_read("demo_mean", m.demo_mean) &&  // optional: models trained without demos have none
+      (m.demo_mean.dim() != 1 || m.demo_mean.size(0) != m.mean.size(0) || !torch::isfinite(m.demo_mean).all().item<bool>()))
+    throw std::runtime_error(file.string() + ": tensor 'demo_mean' must hold " + std::to_string(m.mean.size(0)) +
+                             " finite values");
   torch::Tensor map_shape;
   if (a.try_read("rapl.model.map_shape", map_shape)) {  // the last-stage variant
     if (map_shape.numel() != 3 || (map_shape < 1).any().item<bool>())
@@ -501,8 +506,22 @@ RaplModel train_rapl(const DatasetFeatures& f, const std::vector<prefs::Triplet>
     }
   }
   m.ot.epsilon = o.epsilon;
+  if (!demo_features.empty()) m.demo_mean = demo_feature_mean(m, demo_features);
   if (history) *history = h;
   return m;
+}
+
+torch::Tensor demo_feature_mean(const RaplModel& m, const std::vector<torch::Tensor>& demos) {
+  if (demos.empty()) throw std::invalid_argument("demo_feature_mean: no demos");
+  torch::NoGradGuard no_grad;
+  return m.pooled(torch::cat(demos, 0)).mean(0);
+}
+
+RaplModel recentred_on(const RaplModel& m, const std::vector<torch::Tensor>& demos) {
+  if (!m.demo_mean.defined()) return m;
+  RaplModel r = m;
+  r.mean = m.mean + (demo_feature_mean(m, demos) - m.demo_mean);
+  return r;
 }
 
 torch::Tensor demo_anchored_loss(const RaplModel& m, const DatasetFeatures& f, const std::vector<torch::Tensor>& demos,

@@ -32,6 +32,10 @@ struct RaplModel {
   /// Null for the head-only model.
   std::shared_ptr<Backbone> last_stage;
   std::vector<long> map_shape;
+  /// F: the mean feature (pooled(), before standardisation) of the expert demos the model was
+  /// trained against, over all their frames; undefined for a model trained without demos.
+  /// recentred_on() uses it to follow the reward's demos to another embodiment.
+  torch::Tensor demo_mean;
 
   int feature_dim() const { return static_cast<int>(mean.size(0)); }
   int embedding_dim() const { return static_cast<int>(weight.size(0)); }
@@ -107,7 +111,8 @@ struct RaplTrainHistory {
 };
 
 /// Trains the head on cached features. `demos` (backbone features of the expert demos, of the
-/// same kind as `features`) is needed when options.demo_weight > 0. With last-stage input
+/// same kind as `features`) is needed when options.demo_weight > 0; given, the model records
+/// their demo_mean. With last-stage input
 /// features (features.last_stage_input), trains the last stage of `backbone` (the one the
 /// features came from) with the head: the last-stage variant. @throws std::runtime_error when the
 /// loss becomes non-finite (naming the epoch and step) or when triplets name unknown episodes;
@@ -137,6 +142,18 @@ double return_triplet_accuracy(const RaplModel& model, const DatasetFeatures& fe
 /// s_tu the cosine similarity of frames t and u over `temperature`. 0 for a video too short to
 /// have a negative (T <= window + 1).
 torch::Tensor time_contrastive_loss(const torch::Tensor& embedded, int window, double temperature);
+
+/// Mean of pooled() over all frames of `demos` (features of the kind the model takes), F.
+/// @throws std::invalid_argument for no demos.
+torch::Tensor demo_feature_mean(const RaplModel& model, const std::vector<torch::Tensor>& demos);
+
+/// The model re-centred on the demos its reward is taken against: the standardisation mean
+/// moves by demo_feature_mean(demos) - model.demo_mean, so those demos sit where the training
+/// demos sat. Features of another embodiment (another robot, another tool) are offset as a
+/// whole from the training embodiment's; re-centring removes that offset before the head, and
+/// the cosine cost no longer sees it. Unlabeled: it reads the demos only. The demos the model
+/// was trained against give the model itself, bit for bit; so does a model without demo_mean.
+RaplModel recentred_on(const RaplModel& model, const std::vector<torch::Tensor>& demos);
 
 /// The untrained baseline: standardised backbone features, identity head. @throws
 /// std::invalid_argument for last-stage input features.

@@ -84,6 +84,35 @@ awk -v c="${cos:-0}" 'BEGIN { exit !(c > 0.95) }' && pass "embedding cosine $cos
 awk -v r="${rho:-0}" 'BEGIN { exit !(r > 0.9) }' && pass "reward Spearman $rho > 0.9" || fail "reward Spearman '$rho'"
 expect_fail "check with a truncated artifact" "truncated" "$RUNTIME" check --artifact "$WORK/truncated.rapl" --expected "$WORK/expected.json"
 
+# Re-centring on another embodiment's demos (--recentre): a no-op for the training demos; for
+# the gripper's demos it changes the reward, and the exported artifact follows the trainer.
+EG=$WORK/experts-gripper DG=$WORK/avoid-gripper
+expect_ok "record gripper experts" "$RAPL" sim record -q --task avoid --embodiment gripper --episodes 3 --expert --length 20 \
+  --seed 6 --out "$EG"
+plain=$("$RAPL" reward --model "$M" --demos "$E" --video "$V" 2>&1)
+same=$("$RAPL" reward --model "$M" --demos "$E" --video "$V" --recentre 2>&1)
+[ "$plain" == "$same" ] && pass "--recentre on the training demos changes nothing" || fail "--recentre on the training demos: $same"
+plain=$("$RAPL" reward --model "$M" --demos "$EG" --video "$V" 2>&1)
+moved=$("$RAPL" reward --model "$M" --demos "$EG" --video "$V" --recentre 2>&1)
+[ "$plain" != "$moved" ] && pass "--recentre on another embodiment's demos moves the reward" || fail "--recentre changed nothing"
+expect_ok "export re-centred" "$RAPL" export -q --model "$M" --demos "$EG" --calib-data "$D" --calib-frames 64 --recentre \
+  --out "$WORK/gripper.rapl"
+expect_ok "expected re-centred" "$RAPL" expected --model "$M" --demos "$EG" --data "$D" --episodes 4 --recentre \
+  --out "$WORK/gripper-expected.json"
+out=$("$RUNTIME" check --artifact "$WORK/gripper.rapl" --expected "$WORK/gripper-expected.json" 2>&1) \
+  && pass "runtime check, re-centred" || fail "runtime check, re-centred: $out"
+rho=$(grep -o 'trainer reward mean [0-9.]*' <<<"$out" | awk '{print $4}')
+awk -v r="${rho:-0}" 'BEGIN { exit !(r > 0.9) }' && pass "re-centred: reward Spearman $rho > 0.9" || fail "re-centred: reward Spearman '$rho'"
+expect_ok "record gripper videos" "$RAPL" sim record -q --task avoid --embodiment gripper --episodes 12 --heldout 10 --length 20 \
+  --seed 7 --out "$DG"
+expect_ok "eval across embodiments, re-centred" "$RAPL" eval -q --data "$D" --demos "$E" --prefs "$WORK/p.jsonl" \
+  --eval-data "$DG" --eval-demos "$EG" --backbone "$BACKBONE" --triplets 10 --seeds 1 --epochs 2 --rlhf-epochs 2 \
+  --recentre --out "$WORK/x-report"
+grep -q "the OT methods re-centred on those demos" "$WORK/x-report/report.md" && pass "the report says it re-centred" \
+  || fail "report header: $(head -n 3 "$WORK/x-report/report.md")"
+python3 -c 'import json,sys; j=json.load(open(sys.argv[1])); sys.exit(0 if j["recentred"] is True else 1)' \
+  "$WORK/x-report/report.json" && pass "report.json: recentred" || fail "report.json has no recentred: true"
+
 # The last-stage variant (rapl-last-stage): the model carries a trained copy of the backbone's
 # last stage; export puts it into the encoder, and the runtime's int8 rewards follow the trainer's.
 LS=$WORK/last-stage.pt LA=$WORK/last-stage.rapl

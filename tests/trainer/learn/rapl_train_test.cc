@@ -2,6 +2,7 @@
 // hidden among distractors: the trained embedding must separate held-out triplets.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <utility>
 
@@ -429,6 +430,69 @@ TEST(RaplTrain, BadInputIsRefused) {
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("training diverged"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("at epoch"), std::string::npos) << e.what();
+  }
+}
+
+TEST(RaplRecentre, RemovesAWholeEmbodimentOffsetAndIsANoOpForTheTrainingDemos) {
+  // Another embodiment's frames, modelled as every feature offset by one constant vector: the
+  // model re-centred on that embodiment's demos rewards its videos exactly as the model rewards
+  // the training embodiment's; without re-centring the offset changes the rewards.
+  const DatasetFeatures f = synthetic(40, 21);
+  std::vector<torch::Tensor> demos;
+  for (std::size_t i = 0; i < f.episodes.size() && demos.size() < 3; ++i)
+    if (f.manifest.episodes[i].gt_return > 0.6) demos.push_back(f.episodes[i].features);
+  ASSERT_EQ(demos.size(), 3u);
+  RaplTrainOptions o;
+  o.embedding_dim = 4;
+  o.epochs = 5;
+  o.progress = false;
+  const RaplModel m = train_rapl(f, triplets(f, 20, false, 5), o, nullptr, demos);
+  ASSERT_TRUE(m.demo_mean.defined());
+  EXPECT_TRUE(torch::allclose(m.demo_mean, torch::cat(demos, 0).mean(0), 1e-12, 1e-12));
+
+  // The training demos give the model itself, bit for bit.
+  EXPECT_TRUE(torch::equal(recentred_on(m, demos).mean, m.mean));
+
+  const torch::Tensor offset = torch::linspace(-3.0, 5.0, f.dim).to(f.episodes[0].features.dtype());
+  std::vector<torch::Tensor> shifted_demos;
+  for (const auto& d : demos) shifted_demos.push_back(d + offset);
+  const RaplModel r = recentred_on(m, shifted_demos);
+  EXPECT_TRUE(torch::allclose(r.mean, m.mean + offset, 1e-5, 1e-5));  // float32 features
+  double worst = 0, unadapted = 0;
+  for (int i = 0; i < 8; ++i) {
+    const torch::Tensor video = f.episodes[static_cast<std::size_t>(i)].features;
+    const torch::Tensor want = ot_reward(m, video, demos, nullptr);
+    worst = std::max(worst, (ot_reward(r, video + offset, shifted_demos, nullptr) - want).abs().max().item<double>());
+    unadapted = std::max(unadapted, (ot_reward(m, video + offset, shifted_demos, nullptr) - want).abs().max().item<double>());
+  }
+  EXPECT_LT(worst, 1e-4) << "unadapted: " << unadapted;
+  EXPECT_GT(unadapted, 1e-2) << "worst: " << worst;
+
+  // A model without demos (trained on the paper's loss alone, no demos given) is left as it is.
+  RaplTrainOptions paper = o;
+  paper.demo_weight = 0;
+  const RaplModel plain = train_rapl(f, triplets(f, 20, false, 5), paper, nullptr);
+  EXPECT_FALSE(plain.demo_mean.defined());
+  EXPECT_TRUE(torch::equal(recentred_on(plain, shifted_demos).mean, plain.mean));
+}
+
+TEST(RaplModelFile, DemoMeanRoundTripsAndABadOneIsRefused) {
+  TempDir tmp;
+  const DatasetFeatures f = synthetic(20, 3);
+  RaplModel m = pretrained_ot_model(f, {0.2, 50, 1e-6});
+  save_model(m, tmp / "none.pt");
+  EXPECT_FALSE(load_model(tmp / "none.pt").demo_mean.defined());
+  m.demo_mean = torch::linspace(0.0, 1.0, f.dim).to(m.mean.dtype());
+  save_model(m, tmp / "m.pt");
+  EXPECT_TRUE(torch::equal(load_model(tmp / "m.pt").demo_mean, m.demo_mean));
+  m.demo_mean = torch::zeros({f.dim + 1}, m.mean.dtype());
+  save_model(m, tmp / "bad.pt");
+  try {
+    load_model(tmp / "bad.pt");
+    ADD_FAILURE() << "a demo_mean of the wrong size was accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("bad.pt"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("demo_mean"), std::string::npos) << e.what();
   }
 }
 
