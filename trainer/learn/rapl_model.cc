@@ -518,7 +518,10 @@ torch::Tensor demo_feature_mean(const RaplModel& m, const std::vector<torch::Ten
 }
 
 RaplModel recentred_on(const RaplModel& m, const std::vector<torch::Tensor>& demos) {
-  if (!m.demo_mean.defined()) return m;
+  if (!m.demo_mean.defined())
+    throw std::invalid_argument(
+        "the model records no demo mean: it was trained without demos (rapl train rapl --demo-weight 0 and no "
+        "--demos), and re-centring needs the training demos' mean; train it with --demos");
   RaplModel r = m;
   r.mean = m.mean + (demo_feature_mean(m, demos) - m.demo_mean);
   return r;

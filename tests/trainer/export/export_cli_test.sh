@@ -95,6 +95,8 @@ same=$("$RAPL" reward --model "$M" --demos "$E" --video "$V" --recentre 2>&1)
 plain=$("$RAPL" reward --model "$M" --demos "$EG" --video "$V" 2>&1)
 moved=$("$RAPL" reward --model "$M" --demos "$EG" --video "$V" --recentre 2>&1)
 [ "$plain" != "$moved" ] && pass "--recentre on another embodiment's demos moves the reward" || fail "--recentre changed nothing"
+expect_fail "re-centring a model trained without demos" "records no demo mean: it was trained without demos" \
+  "$RAPL" reward --model "$WORK/paper.pt" --demos "$EG" --video "$V" --recentre
 expect_ok "export re-centred" "$RAPL" export -q --model "$M" --demos "$EG" --calib-data "$D" --calib-frames 64 --recentre \
   --out "$WORK/gripper.rapl"
 expect_ok "expected re-centred" "$RAPL" expected --model "$M" --demos "$EG" --data "$D" --episodes 4 --recentre \

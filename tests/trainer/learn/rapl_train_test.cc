@@ -468,12 +468,13 @@ TEST(RaplRecentre, RemovesAWholeEmbodimentOffsetAndIsANoOpForTheTrainingDemos) {
   EXPECT_LT(worst, 1e-4) << "unadapted: " << unadapted;
   EXPECT_GT(unadapted, 1e-2) << "worst: " << worst;
 
-  // A model without demos (trained on the paper's loss alone, no demos given) is left as it is.
+  // A model trained without demos (the paper's loss alone) cannot be re-centred: refused.
   RaplTrainOptions paper = o;
   paper.demo_weight = 0;
   const RaplModel plain = train_rapl(f, triplets(f, 20, false, 5), paper, nullptr);
   EXPECT_FALSE(plain.demo_mean.defined());
-  EXPECT_TRUE(torch::equal(recentred_on(plain, shifted_demos).mean, plain.mean));
+  EXPECT_THROW(recentred_on(plain, shifted_demos), std::invalid_argument);
+  EXPECT_THROW(recentred_on(m, {}), std::invalid_argument);
 }
 
 TEST(RaplModelFile, DemoMeanRoundTripsAndABadOneIsRefused) {
