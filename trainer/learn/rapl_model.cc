@@ -523,7 +523,8 @@ RaplModel recentred_on(const RaplModel& m, const std::vector<torch::Tensor>& dem
         "the model records no demo mean: it was trained without demos (rapl train rapl --demo-weight 0 and no "
         "--demos), and re-centring needs the training demos' mean; train it with --demos");
   RaplModel r = m;
-  r.mean = m.mean + (demo_feature_mean(m, demos) - m.demo_mean);
+  r.demo_mean = demo_feature_mean(m, demos);  // these demos are now where the training demos sat
+  r.mean = m.mean + (r.demo_mean - m.demo_mean);
   return r;
 }
 

@@ -458,6 +458,7 @@ TEST(RaplRecentre, RemovesAWholeEmbodimentOffsetAndIsANoOpForTheTrainingDemos) {
   for (const auto& d : demos) shifted_demos.push_back(d + offset);
   const RaplModel r = recentred_on(m, shifted_demos);
   EXPECT_TRUE(torch::allclose(r.mean, m.mean + offset, 1e-5, 1e-5));  // float32 features
+  EXPECT_TRUE(torch::equal(recentred_on(r, shifted_demos).mean, r.mean));  // once is enough
   double worst = 0, unadapted = 0;
   for (int i = 0; i < 8; ++i) {
     const torch::Tensor video = f.episodes[static_cast<std::size_t>(i)].features;
