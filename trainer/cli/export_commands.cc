@@ -81,8 +81,8 @@ void add_export_commands(CLI::App& app, int* /*status*/) {
     const learn::RaplModel loaded = learn::load_model(x->model);
     auto backbone = graph::load_backbone_any(x->backbone.empty() ? fs::path(loaded.backbone_file) : x->backbone);
     const auto demos = learn::model_features(loaded, x->demos, *backbone);
-    std::vector<torch::Tensor> demo_features, demo_embeddings;
-    for (const auto& e : demos.episodes) demo_features.push_back(e.features);
+    const std::vector<torch::Tensor> demo_features = demos.tensors();
+    std::vector<torch::Tensor> demo_embeddings;
     const learn::RaplModel model = x->recentre ? learn::recentred_on(loaded, demo_features) : loaded;
     for (const auto& f : demo_features) demo_embeddings.push_back(model.embed(f).detach());
     const auto data = learn::model_features(model, x->data, *backbone);

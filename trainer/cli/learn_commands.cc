@@ -140,10 +140,7 @@ void add_learn_commands(CLI::App& app, int* /*status*/) {
     prefs::check_against(triplets, features.manifest, t->prefs);
     learn::RaplTrainHistory h;
     std::vector<torch::Tensor> demo_features;
-    if (!t->demos.empty()) {
-      const auto demos = learn::dataset_features(t->demos, *backbone, !t->quiet, t->last_stage);
-      for (const auto& e : demos.episodes) demo_features.push_back(e.features);
-    }
+    if (!t->demos.empty()) demo_features = learn::dataset_features(t->demos, *backbone, !t->quiet, t->last_stage).tensors();
     learn::RaplModel model = learn::train_rapl(features, triplets, t->options, &h, demo_features, backbone.get());
     model.backbone_file = t->backbone.string();
     learn::save_model(model, t->out);
@@ -182,8 +179,7 @@ void add_learn_commands(CLI::App& app, int* /*status*/) {
     const learn::RaplModel loaded = learn::load_model(r->model);
     auto backbone = graph::load_backbone_any(r->backbone.empty() ? fs::path(loaded.backbone_file) : r->backbone);
     const auto demos = learn::model_features(loaded, r->demos, *backbone);
-    std::vector<torch::Tensor> demo_features;
-    for (const auto& e : demos.episodes) demo_features.push_back(e.features);
+    const std::vector<torch::Tensor> demo_features = demos.tensors();
     const learn::RaplModel model = r->recentre ? learn::recentred_on(loaded, demo_features) : loaded;
     const auto frames = data::read_video(r->video, demos.manifest.width, demos.manifest.height);
     int demo = -1;

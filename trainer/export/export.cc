@@ -81,9 +81,7 @@ ExportReport export_artifact(const ExportOptions& o) {
   }
   // The reference demos, and the model re-centred on them (a no-op for its training demos).
   const learn::DatasetFeatures demo_features = learn::model_features(loaded, o.demos, *backbone, o.progress);
-  std::vector<torch::Tensor> demo_tensors;
-  for (const learn::EpisodeFeatures& e : demo_features.episodes) demo_tensors.push_back(e.features);
-  const learn::RaplModel model = o.recentre ? learn::recentred_on(loaded, demo_tensors) : loaded;
+  const learn::RaplModel model = o.recentre ? learn::recentred_on(loaded, demo_features.tensors()) : loaded;
 
   // The last-stage variant (rapl-last-stage): the encoder is the backbone with the model's
   // trained last stage; the model takes the frozen backbone's last-stage input maps.

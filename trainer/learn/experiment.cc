@@ -179,18 +179,14 @@ ExperimentResult run_experiment(const ExperimentOptions& o) {
   result.heldout_videos = static_cast<int>(heldout.size());
   result.train_set = o.data.string();
   result.eval_set = eval_dir.string();
-  std::vector<torch::Tensor> demo_feats;
-  for (const auto& e : demos.episodes) demo_feats.push_back(e.features);
+  const std::vector<torch::Tensor> demo_feats = demos.tensors();
   // RAPL trains against the training embodiment's demos (the videos it ranks: the demo-anchored
   // term, and the demo mean that re-centring starts from).
   const bool other_demos = eval_demo_dir != o.demos;
-  result.recentred = other_demos && o.recentre;
   if (other_demos) result.eval_demos = eval_demo_dir.string();
   const auto train_demos_for = [&](const std::vector<torch::Tensor>& eval_demos, bool maps) {
     if (!other_demos) return eval_demos;
-    std::vector<torch::Tensor> out;
-    for (const auto& e : dataset_features(o.demos, *backbone, o.progress, maps).episodes) out.push_back(e.features);
-    return out;
+    return dataset_features(o.demos, *backbone, o.progress, maps).tensors();
   };
   const std::vector<torch::Tensor> train_demo_feats = train_demos_for(demo_feats, false);
   // The last-stage variant's inputs: the same datasets as the last stage's input maps.
@@ -199,7 +195,7 @@ ExperimentResult run_experiment(const ExperimentOptions& o) {
   if (o.last_stage) {
     train_maps = dataset_features(o.data, *backbone, o.progress, true);
     eval_maps = o.eval_data.empty() ? train_maps : dataset_features(eval_dir, *backbone, o.progress, true);
-    for (const auto& e : dataset_features(eval_demo_dir, *backbone, o.progress, true).episodes) demo_maps.push_back(e.features);
+    demo_maps = dataset_features(eval_demo_dir, *backbone, o.progress, true).tensors();
     train_demo_maps = train_demos_for(demo_maps, true);
   }
   // A model as its reward is scored: re-centred on the reward's demos (a no-op for the training demos).
@@ -341,7 +337,7 @@ void write_experiment_report(const ExperimentResult& r, const ExperimentOptions&
   j["rapl_time_window"] = o.rapl.time_window;
   if (!r.eval_demos.empty()) {
     j["eval_demos"] = r.eval_demos;
-    j["recentred"] = r.recentred;
+    j["recentred"] = o.recentre;
   }
   j["rows"] = nlohmann::ordered_json::array();
   for (const auto& row : r.rows) {
@@ -487,8 +483,8 @@ void write_experiment_report(const ExperimentResult& r, const ExperimentOptions&
   else
     md << "; RAPL on the paper's loss alone (no demo-anchored term)";
   if (!r.eval_demos.empty())
-    md << (r.recentred ? "; reward taken against `" + r.eval_demos + "`, the OT methods re-centred on those demos"
-                       : "; reward taken against `" + r.eval_demos + "`, not re-centred");
+    md << "; reward taken against `" << r.eval_demos << "`, "
+       << (o.recentre ? "the OT methods re-centred on those demos" : "not re-centred");
   if (o.rapl.frame_weight > 0) md << "; RAPL's frame term weighted " << o.rapl.frame_weight;
   if (o.rapl.time_weight > 0)
     md << "; RAPL's time-contrastive term weighted " << o.rapl.time_weight << " (window " << o.rapl.time_window << ")";

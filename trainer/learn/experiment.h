@@ -82,8 +82,8 @@ struct ExperimentResult {
   std::vector<ExperimentRow> rows;
   int heldout_videos = 0;
   std::string train_set, eval_set;
-  std::string eval_demos;  ///< the reward's demos, when not the training demos
-  bool recentred = false;  ///< the OT methods were re-centred on eval_demos
+  std::string eval_demos;  ///< the reward's demos, when not the training demos (then
+                           ///< ExperimentOptions::recentre says whether they were re-centred on)
   /// The figures' videos: the held-out preferred video with the highest GT return, then the
   /// disliked one with the lowest (by GT return alone when the category is missing). Methods
   /// trained on triplets enter with the largest triplet count, first seed. Each plan is taken

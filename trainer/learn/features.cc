@@ -73,6 +73,13 @@ const EpisodeFeatures& DatasetFeatures::at(const std::string& id) const {
   throw std::out_of_range("no features for episode '" + id + "'");
 }
 
+std::vector<torch::Tensor> DatasetFeatures::tensors() const {
+  std::vector<torch::Tensor> out;
+  out.reserve(episodes.size());
+  for (const auto& e : episodes) out.push_back(e.features);
+  return out;
+}
+
 std::uint64_t frame_hash(const cv::Mat& frame) {
   std::uint64_t h = 0xCBF29CE484222325ULL;
   auto mix = [&h](const void* p, std::size_t n) {

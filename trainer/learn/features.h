@@ -35,6 +35,8 @@ struct DatasetFeatures {
   std::vector<EpisodeFeatures> episodes;  ///< in manifest order
   std::size_t computed_frames = 0;        ///< frames that went through the backbone this time
   const EpisodeFeatures& at(const std::string& id) const;
+  /// Every episode's features, in manifest order (what train_rapl and ot_reward take as demos).
+  std::vector<torch::Tensor> tensors() const;
 };
 
 /// 64-bit hash of a frame's pixels (and size).

@@ -39,9 +39,7 @@ TccModel train_tcc(const DatasetFeatures& demos, const TccTrainOptions& o) {
     if (e.features.size(0) < 2) throw std::runtime_error("TCC: demo " + e.id + " has fewer than two frames");
   Rng rng(o.seed);
   TccModel m;
-  std::vector<torch::Tensor> rows;
-  for (const auto& e : demos.episodes) rows.push_back(e.features);
-  const torch::Tensor all = torch::cat(rows, 0);
+  const torch::Tensor all = torch::cat(demos.tensors(), 0);
   m.mean = all.mean(0);
   m.inv_std = 1.0 / (all.std(0) + 1e-6);
   {  // start from the PCA projection of the standardised demo frames, as RAPL does
