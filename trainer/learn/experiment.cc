@@ -302,9 +302,11 @@ ExperimentResult run_experiment(const ExperimentOptions& o) {
         return to_vector(r.reward(x)); };
       rlhf_scores.push_back(score_method("rlhf", rlhf_reward, eval, heldout, gt, heldout_triplets));
       if (figures) add_curves("rlhf", n, rlhf_reward);
-      if (o.progress)
-        std::fprintf(stderr, "eval  %d triplets, seed %d/%d: rapl rho %.3f, rlhf rho %.3f\n", n, s + 1, o.seeds,
-                     rapl_scores.back().rho_mean, rlhf_scores.back().rho_mean);
+      if (o.progress) {
+        std::fprintf(stderr, "eval  %d triplets, seed %d/%d: rapl rho %.3f", n, s + 1, o.seeds, rapl_scores.back().rho_mean);
+        if (o.last_stage) std::fprintf(stderr, ", rapl-last-stage rho %.3f", last_stage_scores.back().rho_mean);
+        std::fprintf(stderr, ", rlhf rho %.3f\n", rlhf_scores.back().rho_mean);
+      }
     }
     result.rows.push_back(summarise("rapl", n, rapl_scores));
     if (o.last_stage) result.rows.push_back(summarise("rapl-last-stage", n, last_stage_scores));

@@ -135,8 +135,11 @@ rho=$(grep -o 'trainer reward mean [0-9.]*' <<<"$out" | awk '{print $4}')
 awk -v c="${cos:-0}" 'BEGIN { exit !(c > 0.95) }' && pass "last stage: embedding cosine $cos > 0.95" || fail "last stage: embedding cosine '$cos'"
 awk -v r="${rho:-0}" 'BEGIN { exit !(r > 0.9) }' && pass "last stage: reward Spearman $rho > 0.9" || fail "last stage: reward Spearman '$rho'"
 # rapl eval scores the variant beside RAPL (same triplets and seeds) and plots it.
-expect_ok "eval with the last-stage variant" "$RAPL" eval -q --data "$D" --demos "$E" --prefs "$WORK/p.jsonl" \
-  --backbone "$BACKBONE" --triplets 10 --seeds 1 --epochs 2 --rlhf-epochs 2 --last-stage --out "$WORK/report"
+out=$("$RAPL" eval --data "$D" --demos "$E" --prefs "$WORK/p.jsonl" --backbone "$BACKBONE" --triplets 10 --seeds 1 \
+  --epochs 2 --rlhf-epochs 2 --last-stage --out "$WORK/report" 2>&1) && pass "eval with the last-stage variant" \
+  || fail "eval with the last-stage variant: $out"
+[[ "$out" =~ "seed 1/1: rapl rho "[-0-9.]+", rapl-last-stage rho "[-0-9.]+", rlhf rho " ]] \
+  && pass "the progress line shows the last-stage variant's rho" || fail "progress line: $out"
 python3 - "$WORK/report/report.json" <<'PY' && pass "report rows: rapl and rapl-last-stage at 10 triplets" || fail "report rows"
 import json, sys
 rows = {(r["method"], r["triplets"]) for r in json.load(open(sys.argv[1]))["rows"]}
