@@ -153,8 +153,9 @@ torch::Tensor demo_feature_mean(const RaplModel& model, const std::vector<torch:
 /// whole from the training embodiment's; re-centring removes that offset before the head, and
 /// the cosine cost no longer sees it. Unlabeled: it reads the demos only. The demos the model
 /// was trained against give the model itself, bit for bit. The result records these demos'
-/// mean as its demo_mean, so re-centring it again on them changes nothing. @throws std::invalid_argument for a
-/// model without demo_mean (trained without demos) or no demos.
+/// mean as its demo_mean, so re-centring it again on them changes nothing.
+/// @throws std::invalid_argument for a model without demo_mean (trained without demos) or no
+/// demos.
 RaplModel recentred_on(const RaplModel& model, const std::vector<torch::Tensor>& demos);
 
 /// The untrained baseline: standardised backbone features, identity head. @throws
