@@ -5,6 +5,7 @@
 
 #include "shared/stats/rank_correlation.h"
 #include "shared/stats/summary.h"
+#include "trainer/learn/standardise.h"
 
 namespace rapl::learn {
 
@@ -111,13 +112,13 @@ RewardFn fit_linear_probe(const DatasetFeatures& f, const std::vector<std::strin
     ys.insert(ys.end(), g.begin(), g.end());
   }
   const torch::Tensor x = torch::cat(xs, 0);
-  const torch::Tensor mean = x.mean(0), inv_std = 1.0 / (x.std(0) + 1e-6);
-  const torch::Tensor z = torch::cat({(x - mean) * inv_std, torch::ones({x.size(0), 1}, torch::kFloat64)}, 1);
+  const Standardisation s = fit_standardisation(x);
+  const torch::Tensor z = torch::cat({s.apply(x), torch::ones({x.size(0), 1}, torch::kFloat64)}, 1);
   const torch::Tensor y = torch::tensor(ys, torch::kFloat64).unsqueeze(1);
   const torch::Tensor a = z.t().matmul(z) + ridge * torch::eye(z.size(1), torch::kFloat64);
   const torch::Tensor w = torch::linalg::solve(a, z.t().matmul(y), true);
-  return [mean, inv_std, w](const std::string&, const torch::Tensor& features) {
-    const torch::Tensor fz = (features.to(torch::kFloat64) - mean) * inv_std;
+  return [s, w](const std::string&, const torch::Tensor& features) {
+    const torch::Tensor fz = s.apply(features.to(torch::kFloat64));
     const torch::Tensor r = torch::cat({fz, torch::ones({fz.size(0), 1}, torch::kFloat64)}, 1).matmul(w).squeeze(1);
     return std::vector<double>(r.data_ptr<double>(), r.data_ptr<double>() + r.numel());
   };

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <tuple>
@@ -11,6 +12,7 @@
 #include "trainer/cli/progress.h"
 #include "trainer/io/atomic_file.h"
 #include "trainer/learn/evaluate.h"
+#include "trainer/learn/standardise.h"
 
 namespace rapl::learn {
 namespace {
@@ -38,72 +40,100 @@ Batch stack(const std::vector<torch::Tensor>& seqs) {
   return stack(p);
 }
 
-// Distances d(anchor, closer) and d(anchor, farther) for a batch of triplets (embedded).
+// The distinct episodes of a batch of triplets, embedded once: U x T x D (zero-padded), lengths
+// and each episode's row. For the last-stage variant this is the step's one pass through the
+// last stage, forward and backward, shared by every term of the loss (the demo-anchored term
+// used to run the same videos through it a second time).
+struct Embedded {
+  torch::Tensor e, len;
+  std::map<std::string, long> row;
+  torch::Tensor rows(const std::vector<const std::string*>& ids) const {
+    std::vector<long> r;
+    for (const auto* id : ids) r.push_back(row.at(*id));
+    return torch::tensor(r);
+  }
+};
+
+Embedded embed_episodes(const RaplModel& m, const DatasetFeatures& f, const std::vector<prefs::Triplet>& ts) {
+  Embedded out;
+  std::vector<const torch::Tensor*> seqs;
+  for (const auto& t : ts)
+    for (const auto* id : {&t.anchor, &t.closer, &t.farther})
+      if (out.row.emplace(*id, static_cast<long>(seqs.size())).second) seqs.push_back(&f.at(*id).features);
+  const Batch b = stack(seqs);
+  out.e = m.embed(b.x);
+  out.len = b.len;
+  return out;
+}
+
+// Distances d(anchor, closer) and d(anchor, farther) for a batch of triplets, from the batch's
+// embedded episodes when given (the last-stage variant), else embedding them here. The head
+// alone keeps its own path: it is cheap, and the figures the documents quote were made with it.
 std::pair<torch::Tensor, torch::Tensor> distances(const RaplModel& m, const DatasetFeatures& f,
-                                                  const std::vector<prefs::Triplet>& ts) {
-  std::vector<const torch::Tensor*> anchors, others;
-  for (const auto& t : ts) {
-    anchors.push_back(&f.at(t.anchor).features);
-    others.push_back(&f.at(t.closer).features);
-  }
-  for (const auto& t : ts) {
-    anchors.push_back(&f.at(t.anchor).features);
-    others.push_back(&f.at(t.farther).features);
-  }
+                                                  const std::vector<prefs::Triplet>& ts,
+                                                  const Embedded* embedded = nullptr) {
+  std::vector<const std::string*> anchor_ids, other_ids;
+  for (const auto& t : ts) anchor_ids.push_back(&t.anchor), other_ids.push_back(&t.closer);
+  for (const auto& t : ts) anchor_ids.push_back(&t.anchor), other_ids.push_back(&t.farther);
   const long n = static_cast<long>(ts.size());
-  if (m.last_stage) {  // the last stage is the cost: each video through it once
-    std::map<const torch::Tensor*, long> index;
-    std::vector<const torch::Tensor*> unique;
-    std::vector<long> ai, oi;
-    for (std::size_t i = 0; i < anchors.size(); ++i)
-      for (auto [p, idx] : {std::pair{anchors[i], &ai}, std::pair{others[i], &oi}}) {
-        const auto it = index.emplace(p, static_cast<long>(unique.size())).first;
-        if (it->second == static_cast<long>(unique.size())) unique.push_back(p);
-        idx->push_back(it->second);
-      }
-    const Batch u = stack(unique);
-    const torch::Tensor e = m.embed(u.x), a = torch::tensor(ai), o = torch::tensor(oi);
-    const TorchOtResult r = entropic_ot(e.index_select(0, a), e.index_select(0, o), m.ot, u.len.index_select(0, a),
-                                        u.len.index_select(0, o));
+  if (embedded) {
+    const torch::Tensor a = embedded->rows(anchor_ids), o = embedded->rows(other_ids);
+    const TorchOtResult r = entropic_ot(embedded->e.index_select(0, a), embedded->e.index_select(0, o), m.ot,
+                                        embedded->len.index_select(0, a), embedded->len.index_select(0, o));
     return {r.total_cost.narrow(0, 0, n), r.total_cost.narrow(0, n, n)};
+  }
+  if (m.last_stage) {
+    const Embedded e = embed_episodes(m, f, ts);
+    return distances(m, f, ts, &e);
+  }
+  std::vector<const torch::Tensor*> anchors, others;
+  for (std::size_t i = 0; i < anchor_ids.size(); ++i) {
+    anchors.push_back(&f.at(*anchor_ids[i]).features);
+    others.push_back(&f.at(*other_ids[i]).features);
   }
   const Batch a = stack(anchors), o = stack(others);
   const TorchOtResult r = entropic_ot(m.embed(a.x), m.embed(o.x), m.ot, a.len, o.len);
   return {r.total_cost.narrow(0, 0, n), r.total_cost.narrow(0, n, n)};
 }
 
-// Distance of each video to its closest demo, min_e d(e, x) (the gradient flows through the
-// argmin, as the reward uses that demo). Pair (video i, demo j) sits at i * demos + j. With
-// `times_length`, n_x min_e d(e, x) instead: minus the return R(x) = sum_t r_t of x's OT reward.
-torch::Tensor closest_demo_distance(const RaplModel& m, const Batch& demos,
-                                    const std::vector<const torch::Tensor*>& videos, bool times_length = false) {
-  const long nd = demos.x.size(0), nv = static_cast<long>(videos.size());
-  const Batch v = stack(videos);
-  const torch::Tensor ev = m.embed(v.x), ed = m.embed(demos.x);
+// Distance of each embedded video (ev: nv x T x D, lengths vlen) to its closest demo,
+// min_e d(e, x) (the gradient flows through the argmin, as the reward uses that demo). Pair
+// (video i, demo j) sits at i * demos + j. With `times_length`, n_x min_e d(e, x) instead: minus
+// the return R(x) = sum_t r_t of x's OT reward.
+torch::Tensor closest_demo_distance(const RaplModel& m, const Batch& demos, const torch::Tensor& ev,
+                                    const torch::Tensor& vlen, bool times_length) {
+  const long nd = demos.x.size(0), nv = ev.size(0);
+  const torch::Tensor ed = m.embed(demos.x);
   torch::Tensor d, closest;
   {
     // Every (video, demo) pair without autograd, to find each video's closest demo.
     torch::NoGradGuard no_grad;
     const TorchOtResult all = entropic_ot(ev.detach().repeat_interleave(nd, 0), ed.detach().repeat({nv, 1, 1}), m.ot,
-                                          v.len.repeat_interleave(nd), demos.len.repeat({nv}));
+                                          vlen.repeat_interleave(nd), demos.len.repeat({nv}));
     std::tie(d, closest) = all.total_cost.view({nv, nd}).min(1);
   }
   if (ev.requires_grad() || ed.requires_grad()) {
     // The gradient of a minimum is the gradient at its argmin, so only the closest pairs are
     // solved again with autograd: nv problems instead of nv x nd (the term's cost was ~5x the
     // paper's loss before). Values agree with the no-grad pass to the Sinkhorn tolerance.
-    d = entropic_ot(ev, ed.index_select(0, closest), m.ot, v.len, demos.len.index_select(0, closest)).total_cost;
+    d = entropic_ot(ev, ed.index_select(0, closest), m.ot, vlen, demos.len.index_select(0, closest)).total_cost;
   }
-  return times_length ? v.len.to(d.scalar_type()) * d : d;
+  return times_length ? vlen.to(d.scalar_type()) * d : d;
+}
+
+torch::Tensor closest_demo_distance(const RaplModel& m, const Batch& demos,
+                                    const std::vector<const torch::Tensor*>& videos, bool times_length = false) {
+  const Batch v = stack(videos);
+  return closest_demo_distance(m, demos, m.embed(v.x), v.len, times_length);
 }
 
 // The demo-anchored term: every ordering a triplet implies (anchor > closer > farther) with the
 // closest demo as the anchor. Mean over the 3 pairs per triplet of the Bradley-Terry loss on the
 // OT reward's returns, softplus(R(worse) - R(better)), or with `on_distance` of
-// softplus(D(better) - D(worse)).
+// softplus(D(better) - D(worse)). The batch's embedded episodes are used when given.
 torch::Tensor demo_loss(const RaplModel& m, const DatasetFeatures& f, const Batch& demos,
-                        const std::vector<prefs::Triplet>& ts, bool on_distance) {
-  std::map<std::string, long> index;
+                        const std::vector<prefs::Triplet>& ts, bool on_distance, const Embedded* embedded = nullptr) {
+  std::map<std::string, long> index;  // the same first-appearance order as embed_episodes
   std::vector<const torch::Tensor*> videos;
   for (const auto& t : ts)
     for (const auto* id : {&t.anchor, &t.closer, &t.farther})
@@ -116,7 +146,8 @@ torch::Tensor demo_loss(const RaplModel& m, const DatasetFeatures& f, const Batc
   }
   // Both forms as softplus(s(better) - s(worse)) of a score s that is lower for better videos:
   // D, or -R = n D.
-  const torch::Tensor d = closest_demo_distance(m, demos, videos, !on_distance);
+  const torch::Tensor d = embedded ? closest_demo_distance(m, demos, embedded->e, embedded->len, !on_distance)
+                                   : closest_demo_distance(m, demos, videos, !on_distance);
   const torch::Tensor b = torch::tensor(better), k = torch::tensor(worse);
   return torch::nn::functional::softplus(d.index_select(0, b) - d.index_select(0, k)).mean();
 }
@@ -152,13 +183,13 @@ void check_ids(const DatasetFeatures& f, const std::vector<prefs::Triplet>& ts) 
 }
 
 // Standardisation statistics over every frame of the training episodes (of what the head sees).
-void fit_standardisation(RaplModel& m, const DatasetFeatures& f, const std::vector<std::string>& ids) {
+void standardise_on(RaplModel& m, const DatasetFeatures& f, const std::vector<std::string>& ids) {
   torch::NoGradGuard no_grad;
   std::vector<torch::Tensor> rows;
   for (const auto& id : ids) rows.push_back(m.pooled(f.at(id).features));
-  const torch::Tensor all = torch::cat(rows, 0);
-  m.mean = all.mean(0);
-  m.inv_std = 1.0 / (all.std(0) + 1e-6);
+  const Standardisation s = fit_standardisation(torch::cat(rows, 0));
+  m.mean = s.mean;
+  m.inv_std = s.inv_std;
 }
 
 void check_time_contrastive(int window, double temperature) {
@@ -312,7 +343,7 @@ RaplModel pretrained_ot_model(const DatasetFeatures& f, const TorchOtParams& ot)
   std::vector<std::string> ids;
   for (const auto& e : f.manifest.episodes)
     if (e.split == "train") ids.push_back(e.id);
-  fit_standardisation(m, f, ids);
+  standardise_on(m, f, ids);
   m.weight = torch::eye(f.dim);
   m.bias = torch::zeros({f.dim});
   return m;
@@ -372,7 +403,7 @@ RaplModel train_rapl(const DatasetFeatures& f, const std::vector<prefs::Triplet>
   // Standardise with the frames of the episodes the training triplets show.
   std::set<std::string> seen;
   for (const auto& t : train) seen.insert({t.anchor, t.closer, t.farther});
-  fit_standardisation(m, f, {seen.begin(), seen.end()});
+  standardise_on(m, f, {seen.begin(), seen.end()});
 
   // Initialise the head at the PCA projection of the standardised training frames, so it starts
   // from the backbone's own geometry, and keep it near it.
@@ -380,10 +411,9 @@ RaplModel train_rapl(const DatasetFeatures& f, const std::vector<prefs::Triplet>
     torch::NoGradGuard no_grad;
     std::vector<torch::Tensor> rows;
     for (const auto& id : seen) rows.push_back((m.pooled(f.at(id).features) - m.mean) * m.inv_std);
-    const torch::Tensor z = torch::cat(rows, 0);
-    const auto svd = torch::linalg::svd(z - z.mean(0), false, c10::nullopt);
-    m.weight = std::get<2>(svd).narrow(0, 0, o.embedding_dim).clone();
-    m.bias = -m.weight.matmul(z.mean(0));
+    const LinearMap pca = pca_projection(torch::cat(rows, 0), o.embedding_dim);
+    m.weight = pca.weight;
+    m.bias = pca.bias;
   }
   const torch::Tensor w0 = m.weight.clone(), b0 = m.bias.clone();
   const Batch demos = demo_features.empty() ? Batch{} : stack(demo_features);
@@ -405,15 +435,20 @@ RaplModel train_rapl(const DatasetFeatures& f, const std::vector<prefs::Triplet>
   // The objective: the paper's Bradley-Terry term, plus the demo-anchored, frame and
   // time-contrastive terms when weighted.
   const auto objective = [&](const std::vector<prefs::Triplet>& ts, torch::Tensor* d_closer, torch::Tensor* d_farther) {
-    auto [dc, df] = distances(m, f, ts);
+    // The last-stage variant embeds the batch's episodes once for every term.
+    std::optional<Embedded> shared;
+    if (m.last_stage) shared = embed_episodes(m, f, ts);
+    const Embedded* embedded = shared ? &*shared : nullptr;
+    auto [dc, df] = distances(m, f, ts, embedded);
     torch::Tensor loss = bt_loss(dc, df);
-    if (o.demo_weight > 0) loss = loss + o.demo_weight * demo_loss(m, f, demos, ts, o.demo_on_distance);
+    if (o.demo_weight > 0) loss = loss + o.demo_weight * demo_loss(m, f, demos, ts, o.demo_on_distance, embedded);
     if (o.frame_weight > 0 || o.time_weight > 0) {
       std::set<std::string> ids;
       for (const auto& t : ts) ids.insert({t.anchor, t.closer, t.farther});
       torch::Tensor frame = torch::zeros({}), time_term = torch::zeros({});
       for (const auto& id : ids) {
-        const torch::Tensor e = m.embed(f.at(id).features);
+        const torch::Tensor e = embedded ? embedded->e[embedded->row.at(id)].narrow(0, 0, f.at(id).features.size(0))
+                                         : m.embed(f.at(id).features);
         if (o.frame_weight > 0) frame = frame + (cosine_cost(e, e) - start_costs.at(id)).pow(2).mean();
         if (o.time_weight > 0) time_term = time_term + time_contrastive_loss(e, o.time_window, o.time_temperature);
       }

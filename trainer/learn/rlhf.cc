@@ -8,6 +8,7 @@
 #include "shared/random/rng.h"
 #include "trainer/cli/progress.h"
 #include "trainer/learn/rapl_model.h"
+#include "trainer/learn/standardise.h"
 
 namespace rapl::learn {
 namespace {
@@ -55,9 +56,9 @@ RlhfModel train_rlhf(const DatasetFeatures& f, const std::vector<prefs::Triplet>
   for (const auto& t : train) seen.insert({t.anchor, t.closer, t.farther});
   std::vector<torch::Tensor> rows;
   for (const auto& id : seen) rows.push_back(f.at(id).features);
-  const torch::Tensor all = torch::cat(rows, 0);
-  m.mean = all.mean(0);
-  m.inv_std = 1.0 / (all.std(0) + 1e-6);
+  const Standardisation s = fit_standardisation(torch::cat(rows, 0));
+  m.mean = s.mean;
+  m.inv_std = s.inv_std;
   m.weight = (0.01 * torch::randn({f.dim})).set_requires_grad(true);
   m.bias = torch::zeros({}).set_requires_grad(true);
   torch::optim::Adam opt({m.weight, m.bias}, torch::optim::AdamOptions(o.learning_rate).weight_decay(o.weight_decay));

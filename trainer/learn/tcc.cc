@@ -6,6 +6,7 @@
 
 #include "shared/random/rng.h"
 #include "trainer/cli/progress.h"
+#include "trainer/learn/standardise.h"
 
 namespace rapl::learn {
 
@@ -40,14 +41,13 @@ TccModel train_tcc(const DatasetFeatures& demos, const TccTrainOptions& o) {
   Rng rng(o.seed);
   TccModel m;
   const torch::Tensor all = torch::cat(demos.tensors(), 0);
-  m.mean = all.mean(0);
-  m.inv_std = 1.0 / (all.std(0) + 1e-6);
-  {  // start from the PCA projection of the standardised demo frames, as RAPL does
-    const torch::Tensor z = (all - m.mean) * m.inv_std;
-    const auto svd = torch::linalg::svd(z - z.mean(0), false, c10::nullopt);
-    m.weight = std::get<2>(svd).narrow(0, 0, o.embedding_dim).clone();
-    m.bias = -m.weight.matmul(z.mean(0));
-  }
+  const Standardisation s = fit_standardisation(all);
+  m.mean = s.mean;
+  m.inv_std = s.inv_std;
+  // Start from the PCA projection of the standardised demo frames, as RAPL does.
+  const LinearMap pca = pca_projection(s.apply(all), o.embedding_dim);
+  m.weight = pca.weight;
+  m.bias = pca.bias;
   m.weight.set_requires_grad(true);
   m.bias.set_requires_grad(true);
   torch::optim::Adam opt({m.weight, m.bias}, torch::optim::AdamOptions(o.learning_rate));

@@ -1,6 +1,7 @@
 rapl_add_test(NAME backbone_test SOURCES backbone_test.cc LIBS rapl_trainer_learn rapl_test_support LABELS unit TIMEOUT 600)
 rapl_add_test(NAME ot_torch_test SOURCES ot_torch_test.cc LIBS rapl_trainer_learn rapl_shared LABELS unit TIMEOUT 600)
 rapl_add_test(NAME rapl_train_test SOURCES rapl_train_test.cc LIBS rapl_trainer_learn rapl_test_support LABELS unit TIMEOUT 600)
+rapl_add_test(NAME standardise_test SOURCES standardise_test.cc LIBS rapl_trainer_learn LABELS unit TIMEOUT 600)
 rapl_add_test(NAME tcc_test SOURCES tcc_test.cc LIBS rapl_trainer_learn rapl_shared LABELS unit TIMEOUT 600)
 rapl_add_test(NAME report_test SOURCES report_test.cc LIBS rapl_trainer_learn rapl_trainer_report rapl_test_support nlohmann_json::nlohmann_json LABELS unit TIMEOUT 600)
 rapl_add_cli_test(NAME e2e_eval_test

@@ -340,6 +340,33 @@ TEST(RaplLastStage, WithAFrozenStageItIsTheHeadOnlyModel) {
     EXPECT_TRUE(torch::allclose(stage.embed(p.maps.at(e.id).features), head.embed(e.features), 1e-3, 1e-3)) << e.id;
 }
 
+TEST(RaplLastStage, WithDemosAndAFrozenStageItIsStillTheHeadOnlyModel) {
+  // The variant embeds a step's episodes once and shares them between the paper's term, the
+  // demo-anchored term and the frame term; the head alone embeds them per term. With the stage
+  // frozen the two must train the same model.
+  LastStageProblem p;
+  p.options.last_stage_learning_rate = 0;
+  p.options.demo_weight = 1;
+  p.options.frame_weight = 0.5;
+  std::vector<torch::Tensor> demos_pooled, demos_maps;
+  for (const char* id : {"ep-0006", "ep-0007"}) {
+    demos_pooled.push_back(p.pooled.at(id).features);
+    demos_maps.push_back(p.maps.at(id).features);
+  }
+  RaplTrainHistory head_h, stage_h;
+  const RaplModel head = train_rapl(p.pooled, p.triplets, p.options, &head_h, demos_pooled);
+  const RaplModel stage = train_rapl(p.maps, p.triplets, p.options, &stage_h, demos_maps, p.b.get());
+  ASSERT_EQ(head_h.val_loss.size(), stage_h.val_loss.size());
+  for (std::size_t i = 0; i < head_h.val_loss.size(); ++i) {
+    EXPECT_NEAR(head_h.train_loss[i], stage_h.train_loss[i], 1e-4) << "epoch " << i;
+    EXPECT_NEAR(head_h.val_loss[i], stage_h.val_loss[i], 1e-4) << "epoch " << i;
+    EXPECT_EQ(head_h.val_return_accuracy[i], stage_h.val_return_accuracy[i]) << "epoch " << i;
+  }
+  torch::NoGradGuard no_grad;
+  for (const auto& e : p.pooled.episodes)
+    EXPECT_TRUE(torch::allclose(stage.embed(p.maps.at(e.id).features), head.embed(e.features), 1e-3, 1e-3)) << e.id;
+}
+
 TEST(RaplLastStage, TrainsTheStageDeterministicallyAndRoundTrips) {
   LastStageProblem p;
   p.options.last_stage_learning_rate = 1e-3;
