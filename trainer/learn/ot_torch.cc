@@ -1,6 +1,8 @@
 #include "trainer/learn/ot_torch.h"
 
 #include <stdexcept>
+#include <string>
+#include <utility>
 
 namespace rapl::learn {
 namespace {
@@ -32,7 +34,12 @@ TorchOtResult entropic_ot(const torch::Tensor& x, const torch::Tensor& y, const 
     throw std::invalid_argument("entropic_ot: need x (B x n x d) and y (B x m x d)");
   if (!(p.epsilon > 0) || p.max_iterations < 1)
     throw std::invalid_argument("entropic_ot: epsilon must be > 0 and max_iterations >= 1");
+  if (!(p.scaling_min_epsilon >= 0.25))
+    throw std::invalid_argument("entropic_ot: the scaling domain is safe for epsilon >= 0.25 only (scaling_min_epsilon)");
   const long batch = x.size(0), n = x.size(1), m = y.size(1);
+  for (const auto& [len, size] : {std::pair{&x_len, n}, std::pair{&y_len, m}})
+    if (len->defined() && (len->numel() != batch || (*len < 1).any().item<bool>() || (*len > size).any().item<bool>()))
+      throw std::invalid_argument("entropic_ot: every length must be in [1, " + std::to_string(size) + "], one per pair");
   const auto dtype = x.scalar_type();
   TorchOtResult r;
   r.cost = cosine_cost(x, y);
@@ -46,9 +53,31 @@ TorchOtResult entropic_ot(const torch::Tensor& x, const torch::Tensor& y, const 
     cost = torch::where(valid, cost, torch::zeros_like(cost));
     r.cost = cost;
   }
+  const torch::Tensor neg_c = -cost / eps;
+  if (eps >= p.scaling_min_epsilon) {
+    // Scaling domain: the same iterations as below with u = e^{f/eps}, v = e^{g/eps} and the
+    // kernel K = e^{-C/eps} formed once, so an iteration is two batched mat-vecs instead of two
+    // logsumexps. The cosine cost lies in [0, 2], so K >= e^{-2/eps} (>= e^{-4} at the default
+    // threshold 0.5, >= e^{-8} at the lowest allowed, 0.25) and nothing under- or overflows.
+    const torch::Tensor k = neg_c.exp();
+    const torch::Tensor a = log_a.exp().unsqueeze(2), b = log_b.exp().unsqueeze(2);  // padding: 0
+    torch::Tensor u, v = torch::ones({batch, m, 1}, x.options());  // g = 0, as below
+    for (r.iterations = 1; r.iterations <= p.max_iterations; ++r.iterations) {
+      u = a / k.bmm(v);
+      v = b / k.transpose(1, 2).bmm(u);
+      if (r.iterations % 10 == 0 || r.iterations == p.max_iterations) {
+        torch::NoGradGuard no_grad;
+        const double err = (u * k.bmm(v) - a).abs().sum({1, 2}).max().item<double>();
+        if (err < p.tolerance) break;
+      }
+    }
+    r.iterations = std::min(r.iterations, p.max_iterations);
+    r.plan = u * k * v.transpose(1, 2);
+    r.total_cost = (cost * r.plan).sum({1, 2});
+    return r;
+  }
   torch::Tensor f = torch::zeros({batch, n}, x.options());
   torch::Tensor g = torch::zeros({batch, m}, x.options());
-  const torch::Tensor neg_c = -cost / eps;
   for (r.iterations = 1; r.iterations <= p.max_iterations; ++r.iterations) {
     f = eps * (log_a - torch::logsumexp(neg_c + g.unsqueeze(1) / eps, 2));
     g = eps * (log_b - torch::logsumexp(neg_c + f.unsqueeze(2) / eps, 1));

@@ -68,7 +68,7 @@ Embedded embed_episodes(const RaplModel& m, const DatasetFeatures& f, const std:
 
 // Distances d(anchor, closer) and d(anchor, farther) for a batch of triplets, from the batch's
 // embedded episodes when given (the last-stage variant), else embedding them here. The head
-// alone keeps its own path: it is cheap, and the figures the documents quote were made with it.
+// alone embeds per term as it always has: embedding is cheap there.
 std::pair<torch::Tensor, torch::Tensor> distances(const RaplModel& m, const DatasetFeatures& f,
                                                   const std::vector<prefs::Triplet>& ts,
                                                   const Embedded* embedded = nullptr) {
@@ -133,11 +133,15 @@ torch::Tensor closest_demo_distance(const RaplModel& m, const Batch& demos,
 // softplus(D(better) - D(worse)). The batch's embedded episodes are used when given.
 torch::Tensor demo_loss(const RaplModel& m, const DatasetFeatures& f, const Batch& demos,
                         const std::vector<prefs::Triplet>& ts, bool on_distance, const Embedded* embedded = nullptr) {
-  std::map<std::string, long> index;  // the same first-appearance order as embed_episodes
+  std::map<std::string, long> index;  // the rows of `embedded` when given
   std::vector<const torch::Tensor*> videos;
-  for (const auto& t : ts)
-    for (const auto* id : {&t.anchor, &t.closer, &t.farther})
-      if (index.emplace(*id, static_cast<long>(videos.size())).second) videos.push_back(&f.at(*id).features);
+  if (embedded) {
+    index = embedded->row;
+  } else {
+    for (const auto& t : ts)
+      for (const auto* id : {&t.anchor, &t.closer, &t.farther})
+        if (index.emplace(*id, static_cast<long>(videos.size())).second) videos.push_back(&f.at(*id).features);
+  }
   std::vector<long> better, worse;
   for (const auto& t : ts) {
     const long a = index.at(t.anchor), c = index.at(t.closer), w = index.at(t.farther);

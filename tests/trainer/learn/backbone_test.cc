@@ -19,8 +19,9 @@ namespace {
 namespace fs = std::filesystem;
 using testing_support::TempDir;
 
-// A small dataset of moving coloured squares.
-fs::path tiny_dataset(const TempDir& tmp, const std::string& name = "ds", int episodes = 3) {
+// A small dataset of moving coloured squares, 8 frames each (6 to 8 with `varied_lengths`).
+fs::path tiny_dataset(const TempDir& tmp, const std::string& name = "ds", int episodes = 3,
+                      bool varied_lengths = false) {
   data::Manifest h;
   h.world = "2d";
   h.task = "avoid";
@@ -33,16 +34,19 @@ fs::path tiny_dataset(const TempDir& tmp, const std::string& name = "ds", int ep
     std::vector<cv::Mat> frames;
     std::vector<std::vector<double>> states;
     std::vector<double> rewards;
-    for (int t = 0; t < 8; ++t) {
+    const int length = varied_lengths ? 8 - e % 3 : 8;
+    double gt_return = 0;
+    for (int t = 0; t < length; ++t) {
       cv::Mat f(112, 112, CV_8UC3, cv::Scalar(240, 240, 240));
       cv::rectangle(f, cv::Rect(10 + 8 * t, 20 + 10 * e, 20, 20), cv::Scalar(40, 40, 200 - 50 * e), cv::FILLED);
       frames.push_back(f);
       states.push_back({static_cast<double>(t)});
       rewards.push_back(e - t);
+      gt_return += e - t;
     }
     data::EpisodeEntry entry;
     entry.id = "ep-000" + std::to_string(e);
-    entry.gt_return = 8 * e - 28;
+    entry.gt_return = gt_return;
     w.add_episode(entry, frames, states, rewards);
   }
   w.commit();
@@ -303,8 +307,9 @@ TEST(Features, LastStageInputMapsHaveTheirOwnCache) {
 
 // Eight videos of a square moving at its own height; the GT return grows with the height.
 struct LastStageProblem {
+  explicit LastStageProblem(bool varied_lengths = false) : ds(tiny_dataset(tmp, "ds", 8, varied_lengths)) {}
   TempDir tmp;
-  fs::path ds = tiny_dataset(tmp, "ds", 8);
+  fs::path ds;
   std::shared_ptr<Backbone> b = make_backbone("small-resnet", 3);
   DatasetFeatures pooled = dataset_features(ds, *b, false), maps = dataset_features(ds, *b, false, true);
   std::vector<prefs::Triplet> triplets = [this] {
@@ -343,8 +348,8 @@ TEST(RaplLastStage, WithAFrozenStageItIsTheHeadOnlyModel) {
 TEST(RaplLastStage, WithDemosAndAFrozenStageItIsStillTheHeadOnlyModel) {
   // The variant embeds a step's episodes once and shares them between the paper's term, the
   // demo-anchored term and the frame term; the head alone embeds them per term. With the stage
-  // frozen the two must train the same model.
-  LastStageProblem p;
+  // frozen the two must train the same model. Videos of 6 to 8 frames, so padding is exercised.
+  LastStageProblem p(true);
   p.options.last_stage_learning_rate = 0;
   p.options.demo_weight = 1;
   p.options.frame_weight = 0.5;

@@ -1,8 +1,12 @@
 // The trainer's differentiable OT: agrees with the shared C++ Sinkhorn and with exact OT as
-// eps -> 0, holds its marginals, pads correctly, and its gradients match finite differences.
+// eps -> 0, holds its marginals, pads correctly, its gradients match finite differences, and its
+// scaling-domain and log-domain iterations agree.
 #include "trainer/learn/ot_torch.h"
 
 #include <gtest/gtest.h>
+
+#include <limits>
+#include <string>
 
 #include "shared/ot/exact_assignment.h"
 #include "shared/ot/sinkhorn.h"
@@ -78,16 +82,19 @@ TEST(TorchOt, SmallEpsilonIsStable) {
   TorchOtParams p;
   p.epsilon = 1e-3;
   p.max_iterations = 200;
-  const TorchOtResult r =
-      entropic_ot(torch::randn({3, 20, 8}), torch::randn({3, 25, 8}), p);
+  torch::manual_seed(13);
+  const torch::Tensor x = torch::randn({3, 20, 8}), y = torch::randn({3, 25, 8});
+  const TorchOtResult r = entropic_ot(x, y, p);
   EXPECT_TRUE(torch::isfinite(r.plan).all().item<bool>());
   EXPECT_TRUE(torch::isfinite(r.total_cost).all().item<bool>());
 }
 
 TEST(TorchOt, PaddingCarriesNoMass) {
+  for (double eps : {0.1, 1.0}) {  // the log domain, the scaling domain
+  SCOPED_TRACE("eps " + std::to_string(eps));
   const torch::Tensor x = rand_seq(5, 4, 7), y = rand_seq(6, 4, 8);
   TorchOtParams p;
-  p.epsilon = 0.1;
+  p.epsilon = eps;
   p.max_iterations = 1000;
   p.tolerance = 1e-12;
   const double plain = entropic_ot(x.unsqueeze(0), y.unsqueeze(0), p).total_cost.item<double>();
@@ -102,11 +109,14 @@ TEST(TorchOt, PaddingCarriesNoMass) {
   EXPECT_LT(r.plan[1].narrow(0, 5, 4).abs().max().item<double>(), 1e-12);
   const torch::Tensor reward = ot_row_reward(r, xl);
   EXPECT_NEAR(-reward[1].narrow(0, 0, 5).sum().item<double>() / 5, plain, 1e-9);
+  }
 }
 
 TEST(TorchOt, GradientsMatchFiniteDifferences) {
+  for (double eps : {0.2, 1.0}) {  // the log domain, the scaling domain
+  SCOPED_TRACE("eps " + std::to_string(eps));
   TorchOtParams p;
-  p.epsilon = 0.2;
+  p.epsilon = eps;
   p.max_iterations = 300;
   p.tolerance = 0;  // a fixed number of iterations: the function differentiated is fixed
   torch::Tensor x = rand_seq(4, 3, 11).unsqueeze(0).set_requires_grad(true);
@@ -126,6 +136,47 @@ TEST(TorchOt, GradientsMatchFiniteDifferences) {
           << "x[" << i << "][" << k << "]";
     }
   }
+  }
+}
+
+TEST(TorchOt, ScalingAndLogDomainsAgree) {
+  // The same iterations in two parametrisations: plans, costs, iteration counts and gradients
+  // agree to rounding, padding included.
+  torch::Tensor x = torch::zeros({2, 9, 4}, torch::kFloat64), y = torch::zeros({2, 8, 4}, torch::kFloat64);
+  x[0].copy_(rand_seq(9, 4, 21));
+  y[0].copy_(rand_seq(8, 4, 22));
+  x[1].narrow(0, 0, 6).copy_(rand_seq(6, 4, 23));
+  y[1].narrow(0, 0, 5).copy_(rand_seq(5, 4, 24));
+  const torch::Tensor xl = torch::tensor({9L, 6L}), yl = torch::tensor({8L, 5L});
+  for (double eps : {0.25, 0.5, 1.0, 3.0}) {
+    SCOPED_TRACE("eps " + std::to_string(eps));
+    TorchOtParams p;
+    p.epsilon = eps;
+    p.max_iterations = 1000;
+    p.tolerance = 1e-9;
+    TorchOtParams log_p = p, scaling_p = p;
+    log_p.scaling_min_epsilon = std::numeric_limits<double>::infinity();
+    scaling_p.scaling_min_epsilon = 0.25;
+    const torch::Tensor xg = x.clone().set_requires_grad(true), xs = x.clone().set_requires_grad(true);
+    const TorchOtResult a = entropic_ot(xg, y, log_p, xl, yl), b = entropic_ot(xs, y, scaling_p, xl, yl);
+    EXPECT_EQ(a.iterations, b.iterations);
+    EXPECT_LT((a.plan - b.plan).abs().max().item<double>(), 1e-12);
+    EXPECT_LT((a.total_cost - b.total_cost).abs().max().item<double>(), 1e-12);
+    const torch::Tensor ga = torch::autograd::grad({a.total_cost.sum()}, {xg})[0];
+    const torch::Tensor gb = torch::autograd::grad({b.total_cost.sum()}, {xs})[0];
+    EXPECT_LT((ga - gb).abs().max().item<double>(), 1e-10);
+    for (const auto* g : {&ga, &gb})
+      EXPECT_TRUE(torch::equal((*g)[1].narrow(0, 6, 3), torch::zeros({3, 4}, torch::kFloat64)))
+          << "padded frames get no gradient";
+  }
+  // Float32, as training runs, at the tuned eps: agreement to float rounding.
+  TorchOtParams p;
+  p.epsilon = 1.0;
+  TorchOtParams log_p = p;
+  log_p.scaling_min_epsilon = std::numeric_limits<double>::infinity();
+  const torch::Tensor xf = x.to(torch::kFloat32), yf = y.to(torch::kFloat32);
+  EXPECT_LT((entropic_ot(xf, yf, p, xl, yl).total_cost - entropic_ot(xf, yf, log_p, xl, yl).total_cost)
+                .abs().max().item<double>(), 1e-6);
 }
 
 TEST(TorchOt, RejectsBadShapesAndParameters) {
@@ -133,6 +184,14 @@ TEST(TorchOt, RejectsBadShapesAndParameters) {
   EXPECT_THROW(entropic_ot(torch::zeros({2, 3}), torch::zeros({2, 3}), p), std::invalid_argument);
   EXPECT_THROW(entropic_ot(torch::zeros({1, 3, 2}), torch::zeros({1, 3, 4}), p), std::invalid_argument);
   p.epsilon = 0;
+  EXPECT_THROW(entropic_ot(torch::ones({1, 3, 2}), torch::ones({1, 3, 2}), p), std::invalid_argument);
+  p.epsilon = 1.0;
+  const torch::Tensor l0 = torch::tensor({0L}), l3 = torch::tensor({3L});
+  EXPECT_THROW(entropic_ot(torch::ones({1, 3, 2}), torch::ones({1, 3, 2}), p, l0, l3), std::invalid_argument);
+  EXPECT_THROW(entropic_ot(torch::ones({1, 3, 2}), torch::ones({1, 3, 2}), p, l3, torch::tensor({4L})),
+               std::invalid_argument);
+  p.epsilon = 0.1;
+  p.scaling_min_epsilon = 0.1;  // the scaling domain is not safe that low
   EXPECT_THROW(entropic_ot(torch::ones({1, 3, 2}), torch::ones({1, 3, 2}), p), std::invalid_argument);
 }
 
