@@ -72,12 +72,19 @@ void add_learn_commands(CLI::App& app, int* /*status*/) {
   CLI::App* features = app.add_subcommand("features", "compute (and cache) backbone features of datasets");
   features->add_option("--data", *data, "dataset folders (repeat --data)")->required();
   features->add_option("--backbone", *backbone_file, "backbone file (rapl pretrain output)")->required();
-  features->callback([data, backbone_file] {
+  auto maps = std::make_shared<bool>(false);
+  features->add_flag("--last-stage", *maps,
+                     "cache the last stage's input maps instead (what --last-stage training and eval read)");
+  features->callback([data, backbone_file, maps] {
     auto backbone = graph::load_backbone_any(*backbone_file);
     for (const auto& dir : *data) {
-      const auto f = learn::dataset_features(dir, *backbone);
-      std::printf("%s: %zu episodes, %d-d %s features (%zu frames computed, the rest cached)\n",
-                  dir.c_str(), f.episodes.size(), f.dim, f.topology.c_str(), f.computed_frames);
+      const auto f = learn::dataset_features(dir, *backbone, true, *maps);
+      const std::string what = f.last_stage_input ? std::to_string(f.map_shape.at(0)) + "x" + std::to_string(f.map_shape.at(1)) +
+                                                        "x" + std::to_string(f.map_shape.at(2)) + " " + f.topology +
+                                                        " last-stage input maps"
+                                                  : std::to_string(f.dim) + "-d " + f.topology + " features";
+      std::printf("%s: %zu episodes, %s (%zu frames computed, the rest cached)\n", dir.c_str(), f.episodes.size(),
+                  what.c_str(), f.computed_frames);
     }
   });
 

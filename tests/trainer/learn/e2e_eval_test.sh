@@ -11,6 +11,13 @@ export RAPL_QUIET=1
 "$RAPL" sim record -q --task avoid --episodes 120 --heldout 40 --seed 1 --out "$WORK/avoid"
 "$RAPL" sim record -q --task avoid --episodes 10 --expert --seed 2 --out "$WORK/experts"
 "$RAPL" prefs simulate --data "$WORK/avoid" --triplets 150 --seed 3 --out "$WORK/p.jsonl"
+# rapl features --last-stage fills the last-stage map cache; a second run computes nothing.
+for expect in "500 frames computed" "0 frames computed"; do
+  out=$("$RAPL" features --data "$WORK/experts" --backbone "$BACKBONE" --last-stage)
+  echo "$out" | grep -q "experts: 10 episodes, 64x7x7 small-resnet last-stage input maps ($expect" ||
+    { echo "rapl features --last-stage printed: $out (expected $expect)"; echo "e2e eval FAILED"; exit 1; }
+done
+ls "$WORK/experts/features/"small-resnet-*-last-stage-input.feat >/dev/null
 "$RAPL" eval -q --data "$WORK/avoid" --demos "$WORK/experts" --prefs "$WORK/p.jsonl" --backbone "$BACKBONE" \
     --triplets 150 --seeds 1 --epochs 50 --rlhf-epochs 50 --out "$WORK/report"
 for f in report.md data-efficiency.png rho-bars.png coupling.png; do
