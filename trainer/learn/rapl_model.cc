@@ -133,15 +133,13 @@ torch::Tensor closest_demo_distance(const RaplModel& m, const Batch& demos,
 // softplus(D(better) - D(worse)). The batch's embedded episodes are used when given.
 torch::Tensor demo_loss(const RaplModel& m, const DatasetFeatures& f, const Batch& demos,
                         const std::vector<prefs::Triplet>& ts, bool on_distance, const Embedded* embedded = nullptr) {
-  std::map<std::string, long> index;  // the rows of `embedded` when given
+  std::map<std::string, long> own;
   std::vector<const torch::Tensor*> videos;
-  if (embedded) {
-    index = embedded->row;
-  } else {
+  if (!embedded)
     for (const auto& t : ts)
       for (const auto* id : {&t.anchor, &t.closer, &t.farther})
-        if (index.emplace(*id, static_cast<long>(videos.size())).second) videos.push_back(&f.at(*id).features);
-  }
+        if (own.emplace(*id, static_cast<long>(videos.size())).second) videos.push_back(&f.at(*id).features);
+  const std::map<std::string, long>& index = embedded ? embedded->row : own;
   std::vector<long> better, worse;
   for (const auto& t : ts) {
     const long a = index.at(t.anchor), c = index.at(t.closer), w = index.at(t.farther);
@@ -187,13 +185,16 @@ void check_ids(const DatasetFeatures& f, const std::vector<prefs::Triplet>& ts) 
 }
 
 // Standardisation statistics over every frame of the training episodes (of what the head sees).
-void standardise_on(RaplModel& m, const DatasetFeatures& f, const std::vector<std::string>& ids) {
+// Returns those frames standardised, in `ids` order (the rows the PCA start is fitted on).
+torch::Tensor standardise_on(RaplModel& m, const DatasetFeatures& f, const std::vector<std::string>& ids) {
   torch::NoGradGuard no_grad;
   std::vector<torch::Tensor> rows;
   for (const auto& id : ids) rows.push_back(m.pooled(f.at(id).features));
-  const Standardisation s = fit_standardisation(torch::cat(rows, 0));
+  const torch::Tensor all = torch::cat(rows, 0);
+  const Standardisation s = fit_standardisation(all);
   m.mean = s.mean;
   m.inv_std = s.inv_std;
+  return s.apply(all);
 }
 
 void check_time_contrastive(int window, double temperature) {
@@ -407,15 +408,13 @@ RaplModel train_rapl(const DatasetFeatures& f, const std::vector<prefs::Triplet>
   // Standardise with the frames of the episodes the training triplets show.
   std::set<std::string> seen;
   for (const auto& t : train) seen.insert({t.anchor, t.closer, t.farther});
-  standardise_on(m, f, {seen.begin(), seen.end()});
+  const torch::Tensor standardised = standardise_on(m, f, {seen.begin(), seen.end()});
 
   // Initialise the head at the PCA projection of the standardised training frames, so it starts
   // from the backbone's own geometry, and keep it near it.
   {
     torch::NoGradGuard no_grad;
-    std::vector<torch::Tensor> rows;
-    for (const auto& id : seen) rows.push_back((m.pooled(f.at(id).features) - m.mean) * m.inv_std);
-    const LinearMap pca = pca_projection(torch::cat(rows, 0), o.embedding_dim);
+    const LinearMap pca = pca_projection(standardised, o.embedding_dim);
     m.weight = pca.weight;
     m.bias = pca.bias;
   }
