@@ -26,6 +26,9 @@ std::string fmt_weight(double w) {
 // RAPL's head trains on many small tensors, where libtorch's second intra-op thread costs more
 // than it gives (docs/benchmarks.md: 150 avoid triplets, 53.9 s on one thread, 71.1 s on two).
 constexpr const char* kThreadsHelp = "intra-op threads (1 is fastest here; results are deterministic per thread count)";
+constexpr const char* kFrameStrideHelp =
+    "training steps see every k-th frame of each video and demo, from a random offset (validation and the reward use all)";
+constexpr const char* kPatienceHelp = "stop after this many epochs without a better validation loss (0: every epoch)";
 }  // namespace
 
 void add_learn_commands(CLI::App& app, int* /*status*/) {
@@ -130,6 +133,8 @@ void add_learn_commands(CLI::App& app, int* /*status*/) {
                      "also train the backbone's last stage (the rapl-last-stage variant, on cached last-stage input maps)");
   rapl_cmd->add_option("--last-stage-lr", t->options.last_stage_learning_rate, "Adam learning rate of the last stage")
       ->capture_default_str();
+  rapl_cmd->add_option("--frame-stride", t->options.frame_stride, kFrameStrideHelp)->check(CLI::Range(1, 1000))->capture_default_str();
+  rapl_cmd->add_option("--patience", t->options.patience, kPatienceHelp)->check(CLI::Range(0, 100000))->capture_default_str();
   rapl_cmd->add_option("--seed", t->options.seed, "seed")->capture_default_str();
   rapl_cmd->add_option("--threads", t->threads, kThreadsHelp)->check(CLI::Range(1, 256))->capture_default_str();
   rapl_cmd->add_flag("-q,--quiet", t->quiet, "no progress line");
@@ -151,9 +156,9 @@ void add_learn_commands(CLI::App& app, int* /*status*/) {
     learn::RaplModel model = learn::train_rapl(features, triplets, t->options, &h, demo_features, backbone.get());
     model.backbone_file = t->backbone.string();
     learn::save_model(model, t->out);
-    std::printf("wrote %s: %zu training / %zu validation triplets, best epoch %d, "
+    std::printf("wrote %s: %zu training / %zu validation triplets, best epoch %d of %d, "
                 "validation loss %.4f, validation accuracy %.3f\n",
-                t->out.c_str(), h.train_triplets, h.val_triplets, h.best_epoch + 1,
+                t->out.c_str(), h.train_triplets, h.val_triplets, h.best_epoch + 1, h.epochs_run,
                 h.val_loss[h.best_epoch], h.val_accuracy[h.best_epoch]);
     if (!h.val_return_accuracy.empty())
       std::printf("validation return accuracy %.3f (closer video's OT reward return above the farther's)\n",
@@ -236,6 +241,10 @@ void add_learn_commands(CLI::App& app, int* /*status*/) {
                  "RAPL demo-anchored term on the distance (rapl train rapl --demo-distance)");
   eval->add_flag("--last-stage", e->last_stage,
                  "also train and score rapl-last-stage (RAPL with the backbone's last stage trained too)");
+  eval->add_option("--frame-stride", e->rapl.frame_stride, std::string("RAPL: ") + kFrameStrideHelp)
+      ->check(CLI::Range(1, 1000))->capture_default_str();
+  eval->add_option("--patience", e->rapl.patience, std::string("RAPL: ") + kPatienceHelp)
+      ->check(CLI::Range(0, 100000))->capture_default_str();
   eval->add_option("--last-stage-lr", e->rapl.last_stage_learning_rate, "Adam learning rate of rapl-last-stage's last stage")
       ->capture_default_str();
   eval->add_flag("--recentre", e->recentre,

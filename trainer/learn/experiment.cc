@@ -335,6 +335,8 @@ void write_experiment_report(const ExperimentResult& r, const ExperimentOptions&
   j["rapl_demo_on_distance"] = o.rapl.demo_on_distance;
   j["rapl_frame_weight"] = o.rapl.frame_weight;
   j["rapl_time_weight"] = o.rapl.time_weight;
+  j["rapl_frame_stride"] = o.rapl.frame_stride;
+  j["rapl_patience"] = o.rapl.patience;
   if (o.last_stage) j["rapl_last_stage_learning_rate"] = o.rapl.last_stage_learning_rate;
   j["rapl_time_window"] = o.rapl.time_window;
   if (!r.eval_demos.empty()) {
@@ -490,6 +492,8 @@ void write_experiment_report(const ExperimentResult& r, const ExperimentOptions&
   if (o.rapl.frame_weight > 0) md << "; RAPL's frame term weighted " << o.rapl.frame_weight;
   if (o.rapl.time_weight > 0)
     md << "; RAPL's time-contrastive term weighted " << o.rapl.time_weight << " (window " << o.rapl.time_window << ")";
+  if (o.rapl.frame_stride > 1) md << "; RAPL's training steps on every k-th frame, k = " << o.rapl.frame_stride;
+  if (o.rapl.patience > 0) md << "; RAPL stopped after " << o.rapl.patience << " epochs without a better validation loss";
   md << ".\n\n"
      << "| method | triplets | Spearman rho (mean +- std over seeds) | Kendall tau (returns) | held-out triplet accuracy |\n"
      << "| --- | --- | --- | --- | --- |\n";

@@ -1,6 +1,7 @@
 #include "trainer/learn/rapl_model.h"
 
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <map>
 #include <optional>
@@ -40,6 +41,27 @@ Batch stack(const std::vector<torch::Tensor>& seqs) {
   return stack(p);
 }
 
+// An episode's frames as a loss term sees them (`of`): every frame (all_frames), or what a
+// training step with a frame stride kept of them. `length` is the episode's full length, the
+// frames its return counts (R(x) = sum_t r_t over all of them), whatever a step kept.
+struct Frames {
+  std::function<const torch::Tensor&(const std::string&)> of;
+  const DatasetFeatures* full;
+  long length(const std::string& id) const { return full->at(id).features.size(0); }
+};
+
+Frames all_frames(const DatasetFeatures& f) {
+  return {[&f](const std::string& id) -> const torch::Tensor& { return f.at(id).features; }, &f};
+}
+
+// Every k-th frame (T x F), from an offset drawn in [0, min(k, T)): at least one frame.
+torch::Tensor strided(const torch::Tensor& x, int k, Rng& rng) {
+  const long t = x.size(0);
+  if (k <= 1) return x;
+  const long offset = static_cast<long>(rng.below(static_cast<std::uint64_t>(std::min<long>(k, t))));
+  return x.index_select(0, torch::arange(offset, t, k, torch::kLong));
+}
+
 // The distinct episodes of a batch of triplets, embedded once: U x T x D (zero-padded), lengths
 // and each episode's row. For the last-stage variant this is the step's one pass through the
 // last stage, forward and backward, shared by every term of the loss (the demo-anchored term
@@ -54,12 +76,12 @@ struct Embedded {
   }
 };
 
-Embedded embed_episodes(const RaplModel& m, const DatasetFeatures& f, const std::vector<prefs::Triplet>& ts) {
+Embedded embed_episodes(const RaplModel& m, const Frames& f, const std::vector<prefs::Triplet>& ts) {
   Embedded out;
   std::vector<const torch::Tensor*> seqs;
   for (const auto& t : ts)
     for (const auto* id : {&t.anchor, &t.closer, &t.farther})
-      if (out.row.emplace(*id, static_cast<long>(seqs.size())).second) seqs.push_back(&f.at(*id).features);
+      if (out.row.emplace(*id, static_cast<long>(seqs.size())).second) seqs.push_back(&f.of(*id));
   const Batch b = stack(seqs);
   out.e = m.embed(b.x);
   out.len = b.len;
@@ -69,7 +91,7 @@ Embedded embed_episodes(const RaplModel& m, const DatasetFeatures& f, const std:
 // Distances d(anchor, closer) and d(anchor, farther) for a batch of triplets, from the batch's
 // embedded episodes when given (the last-stage variant), else embedding them here. The head
 // alone embeds per term as it always has: embedding is cheap there.
-std::pair<torch::Tensor, torch::Tensor> distances(const RaplModel& m, const DatasetFeatures& f,
+std::pair<torch::Tensor, torch::Tensor> distances(const RaplModel& m, const Frames& f,
                                                   const std::vector<prefs::Triplet>& ts,
                                                   const Embedded* embedded = nullptr) {
   std::vector<const std::string*> anchor_ids, other_ids;
@@ -88,8 +110,8 @@ std::pair<torch::Tensor, torch::Tensor> distances(const RaplModel& m, const Data
   }
   std::vector<const torch::Tensor*> anchors, others;
   for (std::size_t i = 0; i < anchor_ids.size(); ++i) {
-    anchors.push_back(&f.at(*anchor_ids[i]).features);
-    others.push_back(&f.at(*other_ids[i]).features);
+    anchors.push_back(&f.of(*anchor_ids[i]));
+    others.push_back(&f.of(*other_ids[i]));
   }
   const Batch a = stack(anchors), o = stack(others);
   const TorchOtResult r = entropic_ot(m.embed(a.x), m.embed(o.x), m.ot, a.len, o.len);
@@ -127,18 +149,28 @@ torch::Tensor closest_demo_distance(const RaplModel& m, const Batch& demos,
   return closest_demo_distance(m, demos, m.embed(v.x), v.len, times_length);
 }
 
+// Each distinct video's -R(x) = n_x min_e d(e, x) by row, as the demo-anchored term on returns
+// computed it: what the return accuracy ranks.
+struct DemoScores {
+  torch::Tensor neg_return;
+  std::map<std::string, long> row;
+};
+
 // The demo-anchored term: every ordering a triplet implies (anchor > closer > farther) with the
 // closest demo as the anchor. Mean over the 3 pairs per triplet of the Bradley-Terry loss on the
 // OT reward's returns, softplus(R(worse) - R(better)), or with `on_distance` of
-// softplus(D(better) - D(worse)). The batch's embedded episodes are used when given.
-torch::Tensor demo_loss(const RaplModel& m, const DatasetFeatures& f, const Batch& demos,
-                        const std::vector<prefs::Triplet>& ts, bool on_distance, const Embedded* embedded = nullptr) {
+// softplus(D(better) - D(worse)). The batch's embedded episodes are used when given. n_x is
+// the full video's length: with a frame stride, n_x D over the kept frames estimates -R.
+
+torch::Tensor demo_loss(const RaplModel& m, const Frames& f, const Batch& demos,
+                        const std::vector<prefs::Triplet>& ts, bool on_distance, const Embedded* embedded = nullptr,
+                        DemoScores* scores = nullptr) {
   std::map<std::string, long> own;
   std::vector<const torch::Tensor*> videos;
   if (!embedded)
     for (const auto& t : ts)
       for (const auto* id : {&t.anchor, &t.closer, &t.farther})
-        if (own.emplace(*id, static_cast<long>(videos.size())).second) videos.push_back(&f.at(*id).features);
+        if (own.emplace(*id, static_cast<long>(videos.size())).second) videos.push_back(&f.of(*id));
   const std::map<std::string, long>& index = embedded ? embedded->row : own;
   std::vector<long> better, worse;
   for (const auto& t : ts) {
@@ -148,10 +180,25 @@ torch::Tensor demo_loss(const RaplModel& m, const DatasetFeatures& f, const Batc
   }
   // Both forms as softplus(s(better) - s(worse)) of a score s that is lower for better videos:
   // D, or -R = n D.
-  const torch::Tensor d = embedded ? closest_demo_distance(m, demos, embedded->e, embedded->len, !on_distance)
-                                   : closest_demo_distance(m, demos, videos, !on_distance);
+  torch::Tensor d = embedded ? closest_demo_distance(m, demos, embedded->e, embedded->len, false)
+                             : closest_demo_distance(m, demos, videos, false);
+  if (!on_distance) {
+    std::vector<long> n(index.size());
+    for (const auto& [id, row] : index) n[static_cast<std::size_t>(row)] = f.length(id);
+    d = torch::tensor(n).to(d.scalar_type()) * d;
+  }
+  if (scores && !on_distance) *scores = {d.detach(), index};
   const torch::Tensor b = torch::tensor(better), k = torch::tensor(worse);
   return torch::nn::functional::softplus(d.index_select(0, b) - d.index_select(0, k)).mean();
+}
+
+// The same fraction from the scores the demo-anchored term already computed for these triplets.
+double return_accuracy(const DemoScores& s, const std::vector<prefs::Triplet>& ts) {
+  if (ts.empty()) return std::nan("");
+  std::size_t right = 0;
+  const auto score = [&s](const std::string& id) { return s.neg_return[s.row.at(id)].item<double>(); };
+  for (const auto& t : ts) right += score(t.closer) < score(t.farther);
+  return static_cast<double>(right) / static_cast<double>(ts.size());
 }
 
 // Fraction of triplets whose closer video has the higher OT reward return (the held-out
@@ -371,6 +418,10 @@ RaplModel train_rapl(const DatasetFeatures& f, const std::vector<prefs::Triplet>
   if (o.time_weight < 0 || !std::isfinite(o.time_weight))
     throw std::invalid_argument("time-contrastive weight must be finite and >= 0");
   if (o.time_weight > 0) check_time_contrastive(o.time_window, o.time_temperature);
+  if (o.frame_stride < 1) throw std::invalid_argument("frame stride must be >= 1 (1: every frame)");
+  if (o.frame_stride > 1 && (o.frame_weight > 0 || o.time_weight > 0))
+    throw std::invalid_argument("a frame stride above 1 cannot be combined with the frame or time-contrastive term");
+  if (o.patience < 0) throw std::invalid_argument("patience must be >= 0 (0: every epoch)");
   if (o.loss_epsilon < 0 || !std::isfinite(o.loss_epsilon))
     throw std::invalid_argument("loss epsilon must be finite and >= 0 (0: the reward epsilon)");
   if (o.demo_weight > 0 && demo_features.empty())
@@ -437,21 +488,24 @@ RaplModel train_rapl(const DatasetFeatures& f, const std::vector<prefs::Triplet>
   }
   // The objective: the paper's Bradley-Terry term, plus the demo-anchored, frame and
   // time-contrastive terms when weighted.
-  const auto objective = [&](const std::vector<prefs::Triplet>& ts, torch::Tensor* d_closer, torch::Tensor* d_farther) {
+  const Frames every_frame = all_frames(f);
+  const auto objective = [&](const std::vector<prefs::Triplet>& ts, const Frames& frames, const Batch& demo_frames,
+                             torch::Tensor* d_closer, torch::Tensor* d_farther, DemoScores* scores = nullptr) {
     // The last-stage variant embeds the batch's episodes once for every term.
     std::optional<Embedded> shared;
-    if (m.last_stage) shared = embed_episodes(m, f, ts);
+    if (m.last_stage) shared = embed_episodes(m, frames, ts);
     const Embedded* embedded = shared ? &*shared : nullptr;
-    auto [dc, df] = distances(m, f, ts, embedded);
+    auto [dc, df] = distances(m, frames, ts, embedded);
     torch::Tensor loss = bt_loss(dc, df);
-    if (o.demo_weight > 0) loss = loss + o.demo_weight * demo_loss(m, f, demos, ts, o.demo_on_distance, embedded);
+    if (o.demo_weight > 0)
+      loss = loss + o.demo_weight * demo_loss(m, frames, demo_frames, ts, o.demo_on_distance, embedded, scores);
     if (o.frame_weight > 0 || o.time_weight > 0) {
       std::set<std::string> ids;
       for (const auto& t : ts) ids.insert({t.anchor, t.closer, t.farther});
       torch::Tensor frame = torch::zeros({}), time_term = torch::zeros({});
       for (const auto& id : ids) {
-        const torch::Tensor e = embedded ? embedded->e[embedded->row.at(id)].narrow(0, 0, f.at(id).features.size(0))
-                                         : m.embed(f.at(id).features);
+        const torch::Tensor e = embedded ? embedded->e[embedded->row.at(id)].narrow(0, 0, frames.of(id).size(0))
+                                         : m.embed(frames.of(id));
         if (o.frame_weight > 0) frame = frame + (cosine_cost(e, e) - start_costs.at(id)).pow(2).mean();
         if (o.time_weight > 0) time_term = time_term + time_contrastive_loss(e, o.time_window, o.time_temperature);
       }
@@ -496,8 +550,14 @@ RaplModel train_rapl(const DatasetFeatures& f, const std::vector<prefs::Triplet>
   RaplTrainHistory h;
   h.train_triplets = train.size();
   h.val_triplets = val.size();
+  h.validation = val;
   double best = std::numeric_limits<double>::infinity();
   torch::Tensor best_w = m.weight.detach().clone(), best_b = m.bias.detach().clone();
+  // The frame stride's offsets come from their own generator, so the triplets' split and
+  // shuffles are those of stride 1.
+  Rng frame_rng(o.seed ^ 0x5DEECE66DULL);
+  std::map<std::string, torch::Tensor> kept;  // a strided step's frames of each episode
+  const Frames kept_frames{[&kept](const std::string& id) -> const torch::Tensor& { return kept.at(id); }, &f};
   cli::Progress bar("train rapl", static_cast<std::size_t>(o.epochs), "epochs");
   for (int epoch = 0; epoch < o.epochs; ++epoch) {
     for (std::size_t i = train.size(); i > 1; --i) std::swap(train[i - 1], train[rng.below(i)]);
@@ -506,7 +566,18 @@ RaplModel train_rapl(const DatasetFeatures& f, const std::vector<prefs::Triplet>
     for (std::size_t s = 0; s < train.size(); s += static_cast<std::size_t>(o.batch), ++steps) {
       const std::vector<prefs::Triplet> batch(train.begin() + static_cast<long>(s),
                                               train.begin() + static_cast<long>(std::min(train.size(), s + o.batch)));
-      torch::Tensor loss = objective(batch, nullptr, nullptr);
+      torch::Tensor loss;
+      if (o.frame_stride > 1) {
+        kept.clear();
+        for (const auto& t : batch)
+          for (const auto* id : {&t.anchor, &t.closer, &t.farther})
+            if (!kept.count(*id)) kept.emplace(*id, strided(f.at(*id).features, o.frame_stride, frame_rng));
+        std::vector<torch::Tensor> demo_kept;
+        for (const auto& d : demo_features) demo_kept.push_back(strided(d, o.frame_stride, frame_rng));
+        loss = objective(batch, kept_frames, demo_kept.empty() ? Batch{} : stack(demo_kept), nullptr, nullptr);
+      } else {
+        loss = objective(batch, every_frame, demos, nullptr, nullptr);
+      }
       const double value = loss.item<double>();
       if (!std::isfinite(value))
         throw std::runtime_error("training diverged: loss is " + std::to_string(value) + " at epoch " +
@@ -519,11 +590,16 @@ RaplModel train_rapl(const DatasetFeatures& f, const std::vector<prefs::Triplet>
     }
     torch::NoGradGuard no_grad;
     torch::Tensor vc, vf;
-    const double val_loss = objective(val, &vc, &vf).item<double>();
+    DemoScores val_scores;
+    const double val_loss = objective(val, every_frame, demos, &vc, &vf, &val_scores).item<double>();
     h.train_loss.push_back(sum / static_cast<double>(steps));
     h.val_loss.push_back(val_loss);
     h.val_accuracy.push_back((vc < vf).to(torch::kDouble).mean().item<double>());
-    if (history && !demo_features.empty()) h.val_return_accuracy.push_back(return_accuracy(m, f, demos, val));
+    // The validation loss's demo-anchored term on returns has just scored every validation
+    // video; otherwise the videos are scored here.
+    if (history && !demo_features.empty())
+      h.val_return_accuracy.push_back(val_scores.neg_return.defined() ? return_accuracy(val_scores, val)
+                                                                      : return_accuracy(m, f, demos, val));
     if (val_loss < best) {
       best = val_loss;
       h.best_epoch = epoch;
@@ -531,7 +607,9 @@ RaplModel train_rapl(const DatasetFeatures& f, const std::vector<prefs::Triplet>
       best_b = m.bias.detach().clone();
       best_stage = snapshot();
     }
+    h.epochs_run = epoch + 1;
     if (o.progress) bar.update(static_cast<std::size_t>(epoch + 1));
+    if (o.patience > 0 && epoch - h.best_epoch >= o.patience) break;
   }
   if (o.progress) bar.finish();
   m.weight = best_w;
@@ -570,7 +648,7 @@ torch::Tensor demo_anchored_loss(const RaplModel& m, const DatasetFeatures& f, c
                                  const std::vector<prefs::Triplet>& ts, bool on_distance) {
   check_ids(f, ts);
   if (demos.empty()) throw std::invalid_argument("demo_anchored_loss: no demos");
-  return demo_loss(m, f, stack(demos), ts, on_distance);
+  return demo_loss(m, all_frames(f), stack(demos), ts, on_distance);
 }
 
 double return_triplet_accuracy(const RaplModel& m, const DatasetFeatures& f, const std::vector<torch::Tensor>& demos,
@@ -584,7 +662,7 @@ double return_triplet_accuracy(const RaplModel& m, const DatasetFeatures& f, con
 double triplet_accuracy(const RaplModel& m, const DatasetFeatures& f, const std::vector<prefs::Triplet>& ts) {
   check_ids(f, ts);
   torch::NoGradGuard no_grad;
-  const auto [dc, df] = distances(m, f, ts);
+  const auto [dc, df] = distances(m, all_frames(f), ts);
   return (dc < df).to(torch::kDouble).mean().item<double>();
 }
 

@@ -97,6 +97,16 @@ struct RaplTrainOptions {
   /// The last-stage variant's Adam step for the last stage's parameters (the head keeps
   /// learning_rate); anchor_weight pulls them towards their pre-trained values too.
   double last_stage_learning_rate = 1e-4;
+  /// Training steps see every `frame_stride`-th frame of each video and demo, from an offset
+  /// drawn per episode and step (1: every frame). The OT distances of a step then approximate
+  /// the full videos' with a k-times shorter sequence, which cuts the last-stage variant's
+  /// forward and backward passes k times and the OT k² times. Validation, the checkpoint choice
+  /// and the model's reward use every frame. Refused with the frame and time-contrastive terms
+  /// (their targets are per frame).
+  int frame_stride = 1;
+  /// Stop when the validation loss has not improved for this many epochs (0: run every epoch).
+  /// The model is the best epoch's either way.
+  int patience = 0;
   std::uint64_t seed = 0;
   bool progress = true;
 };
@@ -107,6 +117,8 @@ struct RaplTrainHistory {
   /// has the higher OT reward return against the closest demo (the ranking the reward makes).
   std::vector<double> val_return_accuracy;
   int best_epoch = -1;
+  int epochs_run = 0;  ///< fewer than RaplTrainOptions::epochs when patience stopped it
+  std::vector<prefs::Triplet> validation;  ///< the triplets held back for validation
   std::size_t train_triplets = 0, val_triplets = 0;
 };
 

@@ -372,6 +372,43 @@ TEST(RaplLastStage, WithDemosAndAFrozenStageItIsStillTheHeadOnlyModel) {
     EXPECT_TRUE(torch::allclose(stage.embed(p.maps.at(e.id).features), head.embed(e.features), 1e-3, 1e-3)) << e.id;
 }
 
+TEST(RaplLastStage, FrameStrideOnDoubledFramesTrainsTheFullVideosModel) {
+  // As RaplTrain's test of the same name, with the stage trained too: every map twice, so a
+  // stride-2 step sees each video and demo once per frame, and the strided training optimises
+  // the full videos' loss (the demo-anchored term included).
+  LastStageProblem p(true);
+  for (auto& e : p.maps.episodes) e.features = e.features.repeat_interleave(2, 0);
+  p.options.last_stage_learning_rate = 1e-3;
+  p.options.demo_weight = 1;
+  const std::vector<torch::Tensor> demos = {p.maps.at("ep-0006").features, p.maps.at("ep-0007").features};
+  RaplTrainHistory full_h, strided_h;
+  const RaplModel full = train_rapl(p.maps, p.triplets, p.options, &full_h, demos, p.b.get());
+  p.options.frame_stride = 2;
+  const RaplModel strided = train_rapl(p.maps, p.triplets, p.options, &strided_h, demos, p.b.get());
+  // In float32 the two differ by the Sinkhorn tolerance, and Adam's normalised steps make
+  // near-zero gradient components of the stage differ by up to a step: the tolerances below are
+  // a tenth of how far the stage moves, and the losses are compared to 1e-3 (a wrong return
+  // length in the demo term, for one, moves them by 3e-2).
+  ASSERT_EQ(full_h.val_loss.size(), strided_h.val_loss.size());
+  for (std::size_t i = 0; i < full_h.val_loss.size(); ++i) {
+    EXPECT_NEAR(full_h.train_loss[i], strided_h.train_loss[i], 1e-3) << "epoch " << i;
+    EXPECT_NEAR(full_h.val_loss[i], strided_h.val_loss[i], 1e-3) << "epoch " << i;
+  }
+  const auto a = last_stage_tensors(*full.last_stage), b = last_stage_tensors(*strided.last_stage),
+             pre = last_stage_tensors(*p.b);
+  double moved = 0;
+  for (const auto& [name, t] : a) moved = std::max(moved, (t - pre.at(name)).abs().max().item<double>());
+  EXPECT_GT(moved, 5e-3) << "the stage moved";
+  for (const auto& [name, t] : a)
+    EXPECT_LT((t - b.at(name)).abs().max().item<double>(), moved / 10) << name;
+  EXPECT_TRUE(torch::allclose(full.weight, strided.weight, 1e-3, 1e-4));
+  std::printf("stage moved by up to %.2e; largest difference of the two runs %.2e\n", moved, [&] {
+    double d = 0;
+    for (const auto& [name, t] : a) d = std::max(d, (t - b.at(name)).abs().max().item<double>());
+    return d;
+  }());
+}
+
 TEST(RaplLastStage, TrainsTheStageDeterministicallyAndRoundTrips) {
   LastStageProblem p;
   p.options.last_stage_learning_rate = 1e-3;

@@ -315,8 +315,20 @@ TEST(RaplTrain, DemoAnchoredTermOrdersVideosByTheirClosestDemo) {
   // With demos, every epoch also records the reward's ranking of the validation triplets.
   ASSERT_EQ(h.val_return_accuracy.size(), static_cast<std::size_t>(o.epochs));
   for (double a : h.val_return_accuracy) EXPECT_TRUE(a >= 0 && a <= 1) << a;
-  const auto val = std::vector<prefs::Triplet>{};
-  EXPECT_TRUE(std::isnan(return_triplet_accuracy(anchored, f, demos, val)));
+  const auto none = std::vector<prefs::Triplet>{};
+  EXPECT_TRUE(std::isnan(return_triplet_accuracy(anchored, f, demos, none)));
+  // Training takes the epoch's return accuracy from the scores its validation loss computed;
+  // scoring the validation triplets afresh with the epoch's model gives the same.
+  {
+    RaplTrainOptions one = o;
+    one.epochs = 1;
+    RaplTrainHistory h1;
+    const RaplModel m1 = train_rapl(f, ts, one, &h1, demos);
+    ASSERT_EQ(h1.validation.size(), h1.val_triplets);
+    const double fresh = return_triplet_accuracy(m1, f, demos, h1.validation);
+    EXPECT_DOUBLE_EQ(h1.val_return_accuracy.at(0), fresh);
+    EXPECT_NE(fresh, 0.5) << "an accuracy that tells closer and farther apart";
+  }
   // Kendall-style pair agreement of -D(x) with the return over held-out episodes.
   const auto agreement = [&](const RaplModel& m) {
     std::vector<std::pair<double, double>> v;  // (return, -D)
@@ -399,6 +411,81 @@ TEST(RaplTrain, DemoTermGradientIsTheGradientOfTheMinimumOverDemos) {
       << "max difference " << (fast_grad - m.weight.grad()).abs().max().item<double>();
 }
 
+// Every frame twice (x0, x0, x1, x1, ...): a training step with frame stride 2 then sees each
+// video and demo once per frame whatever its offsets, and entropic OT between such videos
+// equals OT between the once-per-frame videos (the plan splits evenly over the copies), so the
+// strided training optimises the full videos' loss: it must train the same model, up to the
+// Sinkhorn tolerance. Validation runs on all frames in both.
+DatasetFeatures doubled(const DatasetFeatures& f) {
+  DatasetFeatures d = f;
+  for (auto& e : d.episodes) e.features = e.features.repeat_interleave(2, 0);
+  for (auto& e : d.manifest.episodes) e.length *= 2;
+  return d;
+}
+
+TEST(RaplTrain, FrameStrideOnDoubledFramesTrainsTheFullVideosModel) {
+  const DatasetFeatures f = doubled(synthetic(30, 31));
+  const std::vector<torch::Tensor> demos = {f.episodes[0].features, f.episodes[1].features};
+  const auto ts = triplets(f, 40, false, 32);
+  RaplTrainOptions o = short_run();
+  o.demo_weight = 1;  // the default loss: the strided demos are used too
+  o.learning_rate = 1e-2;
+  RaplTrainHistory full_h, strided_h;
+  const RaplModel full = train_rapl(f, ts, o, &full_h, demos);
+  o.frame_stride = 2;
+  const RaplModel strided = train_rapl(f, ts, o, &strided_h, demos);
+  RaplTrainOptions start = short_run();
+  start.learning_rate = 0;  // the PCA start
+  EXPECT_GT((full.weight - train_rapl(f, ts, start, nullptr).weight).abs().max().item<double>(), 1e-3)
+      << "the runs must train something for the comparison to mean anything";
+  EXPECT_TRUE(torch::allclose(full.weight, strided.weight, 1e-4, 1e-5))
+      << "max difference " << (full.weight - strided.weight).abs().max().item<double>();
+  EXPECT_TRUE(torch::allclose(full.bias, strided.bias, 1e-4, 1e-5));
+  ASSERT_EQ(full_h.val_loss.size(), strided_h.val_loss.size());
+  for (std::size_t i = 0; i < full_h.val_loss.size(); ++i) {
+    EXPECT_NEAR(full_h.train_loss[i], strided_h.train_loss[i], 1e-5) << "epoch " << i;
+    EXPECT_NEAR(full_h.val_loss[i], strided_h.val_loss[i], 1e-5) << "epoch " << i;
+  }
+  // On videos whose frames all differ, the stride changes what a step sees, and with it the model;
+  // a stride longer than a video leaves one frame of it per step and still trains.
+  const DatasetFeatures g = synthetic(30, 31);
+  o.frame_stride = 1;
+  const RaplModel every = train_rapl(g, ts, o, nullptr, {g.episodes[0].features});
+  o.frame_stride = 2;
+  EXPECT_FALSE(torch::allclose(every.weight, train_rapl(g, ts, o, nullptr, {g.episodes[0].features}).weight, 1e-4, 1e-5));
+  o.frame_stride = 1000;
+  EXPECT_TRUE(torch::isfinite(train_rapl(g, ts, o, nullptr, {g.episodes[0].features}).weight).all().item<bool>());
+}
+
+TEST(RaplTrain, PatienceStopsAfterEpochsWithoutABetterValidationLoss) {
+  const DatasetFeatures f = synthetic(30, 5);
+  const auto ts = triplets(f, 40, false, 6);
+  RaplTrainOptions o = short_run();
+  o.epochs = 40;
+  o.learning_rate = 3e-2;  // fast enough to overfit 32 training triplets within the run
+  RaplTrainHistory all_h, early_h;
+  const RaplModel all = train_rapl(f, ts, o, &all_h);
+  EXPECT_EQ(all_h.epochs_run, 40);
+  o.patience = 3;
+  const RaplModel early = train_rapl(f, ts, o, &early_h);
+  // Where it must stop: the first epoch 3 epochs past the best so far.
+  int best = 0, stop = o.epochs - 1;
+  for (int e = 1; e < o.epochs; ++e) {
+    if (all_h.val_loss[static_cast<std::size_t>(e)] < all_h.val_loss[static_cast<std::size_t>(best)]) best = e;
+    if (e - best >= o.patience) {
+      stop = e;
+      break;
+    }
+  }
+  ASSERT_LT(stop, o.epochs - 1) << "the problem must give patience something to stop";
+  EXPECT_EQ(early_h.epochs_run, stop + 1);
+  ASSERT_EQ(early_h.val_loss.size(), static_cast<std::size_t>(stop + 1));
+  for (int e = 0; e <= stop; ++e) EXPECT_EQ(early_h.val_loss[static_cast<std::size_t>(e)], all_h.val_loss[static_cast<std::size_t>(e)]);
+  EXPECT_EQ(early_h.best_epoch, best);
+  // The same epochs ran, so its best checkpoint is the full run's best up to there.
+  if (all_h.best_epoch == best) EXPECT_TRUE(torch::equal(early.weight, all.weight));
+}
+
 TEST(RaplTrain, BadInputIsRefused) {
   const DatasetFeatures f = synthetic(10, 9);
   RaplTrainOptions o;
@@ -409,6 +496,18 @@ TEST(RaplTrain, BadInputIsRefused) {
                std::runtime_error);
   o.embedding_dim = 99;
   EXPECT_THROW(train_rapl(f, triplets(f, 5, false, 1), o, nullptr), std::invalid_argument);
+  // Each of these alone is refused: a frame stride below 1, a stride with a per-frame term,
+  // negative patience.
+  const auto refused = [&](void (*change)(RaplTrainOptions&)) {
+    RaplTrainOptions bad_options = o;
+    bad_options.embedding_dim = 4;
+    change(bad_options);
+    EXPECT_THROW(train_rapl(f, triplets(f, 5, false, 1), bad_options, nullptr), std::invalid_argument);
+  };
+  refused([](RaplTrainOptions& x) { x.frame_stride = 0; });
+  refused([](RaplTrainOptions& x) { x.frame_stride = 2, x.frame_weight = 1; });
+  refused([](RaplTrainOptions& x) { x.frame_stride = 2, x.time_weight = 1; });
+  refused([](RaplTrainOptions& x) { x.patience = -1; });
   // NaN in features is refused up front, naming episode and frame.
   DatasetFeatures bad = synthetic(10, 9);
   bad.episodes[2].features[5][3] = std::nan("");
