@@ -27,8 +27,11 @@ std::string fmt_weight(double w) {
 // than it gives (docs/benchmarks.md: 150 avoid triplets, 53.9 s on one thread, 71.1 s on two).
 constexpr const char* kThreadsHelp = "intra-op threads (1 is fastest here; results are deterministic per thread count)";
 constexpr const char* kFrameStrideHelp =
-    "training steps see every k-th frame of each video and demo, from a random offset (validation and the reward use all)";
-constexpr const char* kPatienceHelp = "stop after this many epochs without a better validation loss (0: every epoch)";
+    "training steps see every k-th frame of each video and demo, from a random offset; validation and the reward use "
+    "all (0: 1 for the head alone, 3 with --last-stage)";
+constexpr const char* kPatienceHelp =
+    "stop after this many epochs without a better validation loss (0: every epoch; -1: 0 for the head alone, 10 with "
+    "--last-stage)";
 }  // namespace
 
 void add_learn_commands(CLI::App& app, int* /*status*/) {
@@ -133,8 +136,8 @@ void add_learn_commands(CLI::App& app, int* /*status*/) {
                      "also train the backbone's last stage (the rapl-last-stage variant, on cached last-stage input maps)");
   rapl_cmd->add_option("--last-stage-lr", t->options.last_stage_learning_rate, "Adam learning rate of the last stage")
       ->capture_default_str();
-  rapl_cmd->add_option("--frame-stride", t->options.frame_stride, kFrameStrideHelp)->check(CLI::Range(1, 1000))->capture_default_str();
-  rapl_cmd->add_option("--patience", t->options.patience, kPatienceHelp)->check(CLI::Range(0, 100000))->capture_default_str();
+  rapl_cmd->add_option("--frame-stride", t->options.frame_stride, kFrameStrideHelp)->check(CLI::Range(0, 1000))->capture_default_str();
+  rapl_cmd->add_option("--patience", t->options.patience, kPatienceHelp)->check(CLI::Range(-1, 100000))->capture_default_str();
   rapl_cmd->add_option("--seed", t->options.seed, "seed")->capture_default_str();
   rapl_cmd->add_option("--threads", t->threads, kThreadsHelp)->check(CLI::Range(1, 256))->capture_default_str();
   rapl_cmd->add_flag("-q,--quiet", t->quiet, "no progress line");
@@ -163,6 +166,10 @@ void add_learn_commands(CLI::App& app, int* /*status*/) {
     if (!h.val_return_accuracy.empty())
       std::printf("validation return accuracy %.3f (closer video's OT reward return above the farther's)\n",
                   h.val_return_accuracy[h.best_epoch]);
+    const learn::RaplTrainOptions used = learn::resolved(t->options, t->last_stage);
+    if (used.frame_stride > 1 || used.patience > 0)
+      std::printf("schedule: training steps on one frame in %d; %d of %d epochs ran (patience %d, 0: off)\n",
+                  used.frame_stride, h.epochs_run, used.epochs, used.patience);
     report::Series tr{"training loss", {}, h.train_loss, {}}, va{"validation loss", {}, h.val_loss, {}};
     for (std::size_t i = 0; i < h.train_loss.size(); ++i) {
       tr.x.push_back(static_cast<double>(i + 1));
@@ -242,9 +249,9 @@ void add_learn_commands(CLI::App& app, int* /*status*/) {
   eval->add_flag("--last-stage", e->last_stage,
                  "also train and score rapl-last-stage (RAPL with the backbone's last stage trained too)");
   eval->add_option("--frame-stride", e->rapl.frame_stride, std::string("RAPL: ") + kFrameStrideHelp)
-      ->check(CLI::Range(1, 1000))->capture_default_str();
+      ->check(CLI::Range(0, 1000))->capture_default_str();
   eval->add_option("--patience", e->rapl.patience, std::string("RAPL: ") + kPatienceHelp)
-      ->check(CLI::Range(0, 100000))->capture_default_str();
+      ->check(CLI::Range(-1, 100000))->capture_default_str();
   eval->add_option("--last-stage-lr", e->rapl.last_stage_learning_rate, "Adam learning rate of rapl-last-stage's last stage")
       ->capture_default_str();
   eval->add_flag("--recentre", e->recentre,

@@ -335,8 +335,13 @@ void write_experiment_report(const ExperimentResult& r, const ExperimentOptions&
   j["rapl_demo_on_distance"] = o.rapl.demo_on_distance;
   j["rapl_frame_weight"] = o.rapl.frame_weight;
   j["rapl_time_weight"] = o.rapl.time_weight;
-  j["rapl_frame_stride"] = o.rapl.frame_stride;
-  j["rapl_patience"] = o.rapl.patience;
+  const RaplTrainOptions head = resolved(o.rapl, false), stage = resolved(o.rapl, true);
+  j["rapl_frame_stride"] = head.frame_stride;
+  j["rapl_patience"] = head.patience;
+  if (o.last_stage) {
+    j["rapl_last_stage_frame_stride"] = stage.frame_stride;
+    j["rapl_last_stage_patience"] = stage.patience;
+  }
   if (o.last_stage) j["rapl_last_stage_learning_rate"] = o.rapl.last_stage_learning_rate;
   j["rapl_time_window"] = o.rapl.time_window;
   if (!r.eval_demos.empty()) {
@@ -492,8 +497,12 @@ void write_experiment_report(const ExperimentResult& r, const ExperimentOptions&
   if (o.rapl.frame_weight > 0) md << "; RAPL's frame term weighted " << o.rapl.frame_weight;
   if (o.rapl.time_weight > 0)
     md << "; RAPL's time-contrastive term weighted " << o.rapl.time_weight << " (window " << o.rapl.time_window << ")";
-  if (o.rapl.frame_stride > 1) md << "; RAPL's training steps on every k-th frame, k = " << o.rapl.frame_stride;
-  if (o.rapl.patience > 0) md << "; RAPL stopped after " << o.rapl.patience << " epochs without a better validation loss";
+  const auto schedule = [&md](const char* method, const RaplTrainOptions& t) {
+    md << "; " << method << " trained on " << (t.frame_stride > 1 ? "one frame in " + std::to_string(t.frame_stride) : std::string("every frame"))
+       << (t.patience > 0 ? ", stopping after " + std::to_string(t.patience) + " epochs without a better validation loss" : "");
+  };
+  schedule("RAPL", resolved(o.rapl, false));
+  if (o.last_stage) schedule("rapl-last-stage", resolved(o.rapl, true));
   md << ".\n\n"
      << "| method | triplets | Spearman rho (mean +- std over seeds) | Kendall tau (returns) | held-out triplet accuracy |\n"
      << "| --- | --- | --- | --- | --- |\n";

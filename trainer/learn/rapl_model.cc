@@ -401,9 +401,20 @@ RaplModel pretrained_ot_model(const DatasetFeatures& f, const TorchOtParams& ot)
   return m;
 }
 
+RaplTrainOptions resolved(const RaplTrainOptions& options, bool last_stage) {
+  if (options.frame_stride < 0) throw std::invalid_argument("frame stride must be >= 1, or 0 for the default");
+  if (options.patience < -1) throw std::invalid_argument("patience must be >= 0, or -1 for the default");
+  RaplTrainOptions o = options;
+  const bool per_frame_terms = o.frame_weight > 0 || o.time_weight > 0;
+  if (o.frame_stride == 0) o.frame_stride = last_stage && !per_frame_terms ? kLastStageFrameStride : 1;
+  if (o.patience == -1) o.patience = last_stage ? kLastStagePatience : 0;
+  return o;
+}
+
 RaplModel train_rapl(const DatasetFeatures& f, const std::vector<prefs::Triplet>& triplets,
-                     const RaplTrainOptions& o, RaplTrainHistory* history,
+                     const RaplTrainOptions& options, RaplTrainHistory* history,
                      const std::vector<torch::Tensor>& demo_features, Backbone* backbone) {
+  const RaplTrainOptions o = resolved(options, f.last_stage_input);
   check_ids(f, triplets);
   if (f.last_stage_input && !backbone)
     throw std::invalid_argument("training the last stage needs the backbone the features came from");
@@ -418,10 +429,8 @@ RaplModel train_rapl(const DatasetFeatures& f, const std::vector<prefs::Triplet>
   if (o.time_weight < 0 || !std::isfinite(o.time_weight))
     throw std::invalid_argument("time-contrastive weight must be finite and >= 0");
   if (o.time_weight > 0) check_time_contrastive(o.time_window, o.time_temperature);
-  if (o.frame_stride < 1) throw std::invalid_argument("frame stride must be >= 1 (1: every frame)");
   if (o.frame_stride > 1 && (o.frame_weight > 0 || o.time_weight > 0))
     throw std::invalid_argument("a frame stride above 1 cannot be combined with the frame or time-contrastive term");
-  if (o.patience < 0) throw std::invalid_argument("patience must be >= 0 (0: every epoch)");
   if (o.loss_epsilon < 0 || !std::isfinite(o.loss_epsilon))
     throw std::invalid_argument("loss epsilon must be finite and >= 0 (0: the reward epsilon)");
   if (o.demo_weight > 0 && demo_features.empty())

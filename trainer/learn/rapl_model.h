@@ -101,15 +101,27 @@ struct RaplTrainOptions {
   /// drawn per episode and step (1: every frame). The OT distances of a step then approximate
   /// the full videos' with a k-times shorter sequence, which cuts the last-stage variant's
   /// forward and backward passes k times and the OT k² times. Validation, the checkpoint choice
-  /// and the model's reward use every frame. Refused with the frame and time-contrastive terms
-  /// (their targets are per frame).
-  int frame_stride = 1;
+  /// and the model's reward use every frame. Refused above 1 with the frame and time-contrastive
+  /// terms (their targets are per frame). 0, the default: 1 for the head alone and with those
+  /// terms, kLastStageFrameStride for the last-stage variant (docs/reward-learning.md: validation
+  /// loss equal or lower, held-out ρ within 0.02, 3.4 times faster).
+  int frame_stride = 0;
   /// Stop when the validation loss has not improved for this many epochs (0: run every epoch).
-  /// The model is the best epoch's either way.
-  int patience = 0;
+  /// The model is the best epoch's either way. -1, the default: 0 for the head alone,
+  /// kLastStagePatience for the last-stage variant.
+  int patience = -1;
   std::uint64_t seed = 0;
   bool progress = true;
 };
+
+/// The last-stage variant's defaults for frame_stride and patience.
+inline constexpr int kLastStageFrameStride = 3;
+inline constexpr int kLastStagePatience = 10;
+
+/// `options` with frame_stride and patience resolved for the head alone (last_stage false) or
+/// the last-stage variant: what train_rapl trains with. @throws std::invalid_argument for a
+/// frame stride below 0 or patience below -1.
+RaplTrainOptions resolved(const RaplTrainOptions& options, bool last_stage);
 
 struct RaplTrainHistory {
   std::vector<double> train_loss, val_loss, val_accuracy;  ///< per epoch

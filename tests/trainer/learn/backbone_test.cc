@@ -333,6 +333,8 @@ struct LastStageProblem {
 TEST(RaplLastStage, WithAFrozenStageItIsTheHeadOnlyModel) {
   LastStageProblem p;
   p.options.last_stage_learning_rate = 0;
+  p.options.frame_stride = 1;  // every frame, as the head alone trains by default
+  p.options.patience = 0;
   RaplTrainHistory head_h, stage_h;
   const RaplModel head = train_rapl(p.pooled, p.triplets, p.options, &head_h);
   const RaplModel stage = train_rapl(p.maps, p.triplets, p.options, &stage_h, {}, p.b.get());
@@ -380,6 +382,7 @@ TEST(RaplLastStage, FrameStrideOnDoubledFramesTrainsTheFullVideosModel) {
   for (auto& e : p.maps.episodes) e.features = e.features.repeat_interleave(2, 0);
   p.options.last_stage_learning_rate = 1e-3;
   p.options.demo_weight = 1;
+  p.options.frame_stride = 1;
   const std::vector<torch::Tensor> demos = {p.maps.at("ep-0006").features, p.maps.at("ep-0007").features};
   RaplTrainHistory full_h, strided_h;
   const RaplModel full = train_rapl(p.maps, p.triplets, p.options, &full_h, demos, p.b.get());

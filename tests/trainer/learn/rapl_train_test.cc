@@ -486,6 +486,31 @@ TEST(RaplTrain, PatienceStopsAfterEpochsWithoutABetterValidationLoss) {
   if (all_h.best_epoch == best) EXPECT_TRUE(torch::equal(early.weight, all.weight));
 }
 
+TEST(RaplTrain, DefaultScheduleIsEveryFrameForTheHeadAndStridedForTheLastStage) {
+  const RaplTrainOptions head = resolved(RaplTrainOptions{}, false), stage = resolved(RaplTrainOptions{}, true);
+  EXPECT_EQ(head.frame_stride, 1);
+  EXPECT_EQ(head.patience, 0);
+  EXPECT_EQ(stage.frame_stride, kLastStageFrameStride);
+  EXPECT_EQ(stage.patience, kLastStagePatience);
+  RaplTrainOptions o;
+  o.frame_weight = 1;  // a per-frame term: every frame, also for the variant
+  EXPECT_EQ(resolved(o, true).frame_stride, 1);
+  o.frame_weight = 0;
+  o.time_weight = 1;
+  EXPECT_EQ(resolved(o, true).frame_stride, 1);
+  o.frame_stride = 2;  // explicit values are kept
+  o.patience = 0;
+  EXPECT_EQ(resolved(o, true).frame_stride, 2);
+  EXPECT_EQ(resolved(o, true).patience, 0);
+  // The head alone with the defaults is the explicit every-frame, every-epoch training.
+  const DatasetFeatures f = synthetic(30, 5);
+  const auto ts = triplets(f, 40, false, 6);
+  RaplTrainOptions every = short_run();
+  every.frame_stride = 1;
+  every.patience = 0;
+  EXPECT_TRUE(torch::equal(train_rapl(f, ts, short_run(), nullptr).weight, train_rapl(f, ts, every, nullptr).weight));
+}
+
 TEST(RaplTrain, BadInputIsRefused) {
   const DatasetFeatures f = synthetic(10, 9);
   RaplTrainOptions o;
@@ -496,18 +521,18 @@ TEST(RaplTrain, BadInputIsRefused) {
                std::runtime_error);
   o.embedding_dim = 99;
   EXPECT_THROW(train_rapl(f, triplets(f, 5, false, 1), o, nullptr), std::invalid_argument);
-  // Each of these alone is refused: a frame stride below 1, a stride with a per-frame term,
-  // negative patience.
+  // Each of these alone is refused: a frame stride below 0 (0 is the default), a stride with a
+  // per-frame term, patience below -1 (-1 is the default).
   const auto refused = [&](void (*change)(RaplTrainOptions&)) {
     RaplTrainOptions bad_options = o;
     bad_options.embedding_dim = 4;
     change(bad_options);
     EXPECT_THROW(train_rapl(f, triplets(f, 5, false, 1), bad_options, nullptr), std::invalid_argument);
   };
-  refused([](RaplTrainOptions& x) { x.frame_stride = 0; });
+  refused([](RaplTrainOptions& x) { x.frame_stride = -1; });
   refused([](RaplTrainOptions& x) { x.frame_stride = 2, x.frame_weight = 1; });
   refused([](RaplTrainOptions& x) { x.frame_stride = 2, x.time_weight = 1; });
-  refused([](RaplTrainOptions& x) { x.patience = -1; });
+  refused([](RaplTrainOptions& x) { x.patience = -2; });
   // NaN in features is refused up front, naming episode and frame.
   DatasetFeatures bad = synthetic(10, 9);
   bad.episodes[2].features[5][3] = std::nan("");
