@@ -140,6 +140,8 @@ std::vector<ReportVideo> pick_report_videos(const data::Manifest& manifest, cons
 }
 
 ExperimentResult run_experiment(const ExperimentOptions& o) {
+  // A schedule train_rapl would refuse is refused before any feature is computed.
+  (void)resolved(o.rapl, o.last_stage);
   auto backbone = load_backbone(o.backbone);
   const DatasetFeatures train = dataset_features(o.data, *backbone, o.progress);
   const fs::path eval_dir = o.eval_data.empty() ? o.data : o.eval_data;

@@ -161,7 +161,6 @@ struct DemoScores {
 // OT reward's returns, softplus(R(worse) - R(better)), or with `on_distance` of
 // softplus(D(better) - D(worse)). The batch's embedded episodes are used when given. n_x is
 // the full video's length: with a frame stride, n_x D over the kept frames estimates -R.
-
 torch::Tensor demo_loss(const RaplModel& m, const Frames& f, const Batch& demos,
                         const std::vector<prefs::Triplet>& ts, bool on_distance, const Embedded* embedded = nullptr,
                         DemoScores* scores = nullptr) {
@@ -408,6 +407,8 @@ RaplTrainOptions resolved(const RaplTrainOptions& options, bool last_stage) {
   const bool per_frame_terms = o.frame_weight > 0 || o.time_weight > 0;
   if (o.frame_stride == 0) o.frame_stride = last_stage && !per_frame_terms ? kLastStageFrameStride : 1;
   if (o.patience == -1) o.patience = last_stage ? kLastStagePatience : 0;
+  if (o.frame_stride > 1 && per_frame_terms)
+    throw std::invalid_argument("a frame stride above 1 cannot be combined with the frame or time-contrastive term");
   return o;
 }
 
@@ -415,6 +416,7 @@ RaplModel train_rapl(const DatasetFeatures& f, const std::vector<prefs::Triplet>
                      const RaplTrainOptions& options, RaplTrainHistory* history,
                      const std::vector<torch::Tensor>& demo_features, Backbone* backbone) {
   const RaplTrainOptions o = resolved(options, f.last_stage_input);
+  if (o.epochs < 1 || o.batch < 1) throw std::invalid_argument("need epochs >= 1 and a batch of >= 1 triplets");
   check_ids(f, triplets);
   if (f.last_stage_input && !backbone)
     throw std::invalid_argument("training the last stage needs the backbone the features came from");
@@ -429,8 +431,6 @@ RaplModel train_rapl(const DatasetFeatures& f, const std::vector<prefs::Triplet>
   if (o.time_weight < 0 || !std::isfinite(o.time_weight))
     throw std::invalid_argument("time-contrastive weight must be finite and >= 0");
   if (o.time_weight > 0) check_time_contrastive(o.time_window, o.time_temperature);
-  if (o.frame_stride > 1 && (o.frame_weight > 0 || o.time_weight > 0))
-    throw std::invalid_argument("a frame stride above 1 cannot be combined with the frame or time-contrastive term");
   if (o.loss_epsilon < 0 || !std::isfinite(o.loss_epsilon))
     throw std::invalid_argument("loss epsilon must be finite and >= 0 (0: the reward epsilon)");
   if (o.demo_weight > 0 && demo_features.empty())
@@ -563,7 +563,8 @@ RaplModel train_rapl(const DatasetFeatures& f, const std::vector<prefs::Triplet>
   double best = std::numeric_limits<double>::infinity();
   torch::Tensor best_w = m.weight.detach().clone(), best_b = m.bias.detach().clone();
   // The frame stride's offsets come from their own generator, so the triplets' split and
-  // shuffles are those of stride 1.
+  // shuffles are those of stride 1. (Seeded by a constant mix of the seed rather than
+  // rng.fork(): the variant's measured figures of 2026-12-21 came from this stream.)
   Rng frame_rng(o.seed ^ 0x5DEECE66DULL);
   std::map<std::string, torch::Tensor> kept;  // a strided step's frames of each episode
   const Frames kept_frames{[&kept](const std::string& id) -> const torch::Tensor& { return kept.at(id); }, &f};
@@ -582,7 +583,8 @@ RaplModel train_rapl(const DatasetFeatures& f, const std::vector<prefs::Triplet>
           for (const auto* id : {&t.anchor, &t.closer, &t.farther})
             if (!kept.count(*id)) kept.emplace(*id, strided(f.at(*id).features, o.frame_stride, frame_rng));
         std::vector<torch::Tensor> demo_kept;
-        for (const auto& d : demo_features) demo_kept.push_back(strided(d, o.frame_stride, frame_rng));
+        if (o.demo_weight > 0)
+          for (const auto& d : demo_features) demo_kept.push_back(strided(d, o.frame_stride, frame_rng));
         loss = objective(batch, kept_frames, demo_kept.empty() ? Batch{} : stack(demo_kept), nullptr, nullptr);
       } else {
         loss = objective(batch, every_frame, demos, nullptr, nullptr);
@@ -601,6 +603,9 @@ RaplModel train_rapl(const DatasetFeatures& f, const std::vector<prefs::Triplet>
     torch::Tensor vc, vf;
     DemoScores val_scores;
     const double val_loss = objective(val, every_frame, demos, &vc, &vf, &val_scores).item<double>();
+    if (!std::isfinite(val_loss))
+      throw std::runtime_error("training diverged: validation loss is " + std::to_string(val_loss) + " at epoch " +
+                               std::to_string(epoch) + ", after its last step");
     h.train_loss.push_back(sum / static_cast<double>(steps));
     h.val_loss.push_back(val_loss);
     h.val_accuracy.push_back((vc < vf).to(torch::kDouble).mean().item<double>());

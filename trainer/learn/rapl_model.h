@@ -104,7 +104,7 @@ struct RaplTrainOptions {
   /// and the model's reward use every frame. Refused above 1 with the frame and time-contrastive
   /// terms (their targets are per frame). 0, the default: 1 for the head alone and with those
   /// terms, kLastStageFrameStride for the last-stage variant (docs/reward-learning.md: validation
-  /// loss equal or lower, held-out ρ within 0.02, 3.4 times faster).
+  /// loss equal on average, held-out ρ -0.021 to +0.011 per row, 3.4 times faster).
   int frame_stride = 0;
   /// Stop when the validation loss has not improved for this many epochs (0: run every epoch).
   /// The model is the best epoch's either way. -1, the default: 0 for the head alone,
@@ -120,7 +120,8 @@ inline constexpr int kLastStagePatience = 10;
 
 /// `options` with frame_stride and patience resolved for the head alone (last_stage false) or
 /// the last-stage variant: what train_rapl trains with. @throws std::invalid_argument for a
-/// frame stride below 0 or patience below -1.
+/// frame stride below 0, patience below -1, or a frame stride above 1 with the frame or
+/// time-contrastive term.
 RaplTrainOptions resolved(const RaplTrainOptions& options, bool last_stage);
 
 struct RaplTrainHistory {
@@ -134,7 +135,7 @@ struct RaplTrainHistory {
   std::size_t train_triplets = 0, val_triplets = 0;
 };
 
-/// Trains the head on cached features. `demos` (backbone features of the expert demos, of the
+/// Trains the head on cached features, with `options` resolved() for the kind of features. `demos` (backbone features of the expert demos, of the
 /// same kind as `features`) is needed when options.demo_weight > 0; given, the model records
 /// their demo_mean. With last-stage input
 /// features (features.last_stage_input), trains the last stage of `backbone` (the one the

@@ -455,6 +455,12 @@ TEST(RaplTrain, FrameStrideOnDoubledFramesTrainsTheFullVideosModel) {
   EXPECT_FALSE(torch::allclose(every.weight, train_rapl(g, ts, o, nullptr, {g.episodes[0].features}).weight, 1e-4, 1e-5));
   o.frame_stride = 1000;
   EXPECT_TRUE(torch::isfinite(train_rapl(g, ts, o, nullptr, {g.episodes[0].features}).weight).all().item<bool>());
+  // The offsets are seeded: the same seed trains the same model, another seed another one.
+  o.frame_stride = 2;
+  const RaplModel a = train_rapl(g, ts, o, nullptr, {g.episodes[0].features});
+  EXPECT_TRUE(torch::equal(a.weight, train_rapl(g, ts, o, nullptr, {g.episodes[0].features}).weight));
+  o.seed += 1;
+  EXPECT_FALSE(torch::equal(a.weight, train_rapl(g, ts, o, nullptr, {g.episodes[0].features}).weight));
 }
 
 TEST(RaplTrain, PatienceStopsAfterEpochsWithoutABetterValidationLoss) {
@@ -482,7 +488,13 @@ TEST(RaplTrain, PatienceStopsAfterEpochsWithoutABetterValidationLoss) {
   ASSERT_EQ(early_h.val_loss.size(), static_cast<std::size_t>(stop + 1));
   for (int e = 0; e <= stop; ++e) EXPECT_EQ(early_h.val_loss[static_cast<std::size_t>(e)], all_h.val_loss[static_cast<std::size_t>(e)]);
   EXPECT_EQ(early_h.best_epoch, best);
-  // The same epochs ran, so its best checkpoint is the full run's best up to there.
+  EXPECT_EQ(early_h.train_loss.size(), early_h.val_loss.size());
+  EXPECT_EQ(early_h.val_accuracy.size(), early_h.val_loss.size());
+  // The same epochs ran, so its model is the one a run of just those epochs keeps.
+  RaplTrainOptions cut = o;
+  cut.patience = 0;
+  cut.epochs = stop + 1;
+  EXPECT_TRUE(torch::equal(early.weight, train_rapl(f, ts, cut, nullptr).weight));
   if (all_h.best_epoch == best) EXPECT_TRUE(torch::equal(early.weight, all.weight));
 }
 
@@ -498,7 +510,9 @@ TEST(RaplTrain, DefaultScheduleIsEveryFrameForTheHeadAndStridedForTheLastStage) 
   o.frame_weight = 0;
   o.time_weight = 1;
   EXPECT_EQ(resolved(o, true).frame_stride, 1);
-  o.frame_stride = 2;  // explicit values are kept
+  o.frame_stride = 2;  // refused with a per-frame term
+  EXPECT_THROW(resolved(o, false), std::invalid_argument);
+  o.time_weight = 0;  // explicit values are kept
   o.patience = 0;
   EXPECT_EQ(resolved(o, true).frame_stride, 2);
   EXPECT_EQ(resolved(o, true).patience, 0);
@@ -533,6 +547,8 @@ TEST(RaplTrain, BadInputIsRefused) {
   refused([](RaplTrainOptions& x) { x.frame_stride = 2, x.frame_weight = 1; });
   refused([](RaplTrainOptions& x) { x.frame_stride = 2, x.time_weight = 1; });
   refused([](RaplTrainOptions& x) { x.patience = -2; });
+  refused([](RaplTrainOptions& x) { x.epochs = 0; });
+  refused([](RaplTrainOptions& x) { x.batch = 0; });
   // NaN in features is refused up front, naming episode and frame.
   DatasetFeatures bad = synthetic(10, 9);
   bad.episodes[2].features[5][3] = std::nan("");
