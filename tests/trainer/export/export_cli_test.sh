@@ -50,6 +50,11 @@ expect_fail "zero threads" "--threads: Value 0 not in range 1 to 256" \
 expect_fail "negative time-contrastive weight" "time-contrastive weight must be finite and >= 0" \
   "$RAPL" train rapl -q --data "$D" --prefs "$WORK/p.jsonl" --backbone "$BACKBONE" --demo-weight 0 --time-weight -1 --out "$WORK/no.pt"
 [ ! -e "$WORK/no.pt" ] && pass "refused time-contrastive training wrote no model" || fail "refused training wrote $WORK/no.pt"
+expect_fail "a frame stride with the frame term" "a frame stride above 1 cannot be combined with the frame or time-contrastive term" \
+  "$RAPL" train rapl -q --data "$D" --prefs "$WORK/p.jsonl" --backbone "$BACKBONE" --demos "$E" --frame-stride 2 --frame-weight 1 --out "$WORK/no.pt"
+expect_fail "patience below -1" "--patience: Value -2 not in range -1 to 100000" \
+  "$RAPL" train rapl -q --data "$D" --prefs "$WORK/p.jsonl" --backbone "$BACKBONE" --demos "$E" --patience -2 --out "$WORK/no.pt"
+[ ! -e "$WORK/no.pt" ] && pass "refused schedules wrote no model" || fail "refused training wrote $WORK/no.pt"
 expect_ok "export" "$RAPL" export -q --model "$M" --demos "$E" --calib-data "$D" --calib-frames 64 --out "$A"
 out=$("$RAPL" inspect "$A")
 [[ "$out" == *"3 demos, dim 32, 60 frames"* ]] && pass "inspect shows the reference set" || fail "inspect: $out"
@@ -118,8 +123,11 @@ python3 -c 'import json,sys; j=json.load(open(sys.argv[1])); sys.exit(0 if j["re
 # The last-stage variant (rapl-last-stage): the model carries a trained copy of the backbone's
 # last stage; export puts it into the encoder, and the runtime's int8 rewards follow the trainer's.
 LS=$WORK/last-stage.pt LA=$WORK/last-stage.rapl
-expect_ok "train the last-stage variant" "$RAPL" train rapl -q --data "$D" --prefs "$WORK/p.jsonl" --backbone "$BACKBONE" \
-  --epochs 2 --demos "$E" --last-stage --last-stage-lr 1e-3 --out "$LS"
+out=$("$RAPL" train rapl -q --data "$D" --prefs "$WORK/p.jsonl" --backbone "$BACKBONE" \
+  --epochs 2 --demos "$E" --last-stage --last-stage-lr 1e-3 --out "$LS" 2>&1) && pass "train the last-stage variant" \
+  || fail "train the last-stage variant: $out"
+[[ "$out" == *"schedule: training steps on one frame in 3; 2 of 2 epochs ran (patience 10, 0: off)"* ]] \
+  && pass "the variant trains on one frame in three with patience 10 by default" || fail "schedule line: $out"
 out=$("$RAPL" reward --model "$LS" --demos "$E" --video "$V" 2>&1)
 [[ "$out" == *"(rapl-last-stage)"* && "$(grep -c '^[0-9]' <<<"$out")" -eq 20 ]] && pass "reward of the last-stage variant" \
   || fail "reward of the last-stage variant: $out"
@@ -140,10 +148,12 @@ out=$("$RAPL" eval --data "$D" --demos "$E" --prefs "$WORK/p.jsonl" --backbone "
   || fail "eval with the last-stage variant: $out"
 [[ "$out" =~ "seed 1/1: rapl rho "[-0-9.]+", rapl-last-stage rho "[-0-9.]+", rlhf rho " ]] \
   && pass "the progress line shows the last-stage variant's rho" || fail "progress line: $out"
-python3 - "$WORK/report/report.json" <<'PY' && pass "report rows: rapl and rapl-last-stage at 10 triplets" || fail "report rows"
+python3 - "$WORK/report/report.json" <<'PY' && pass "report rows: rapl and rapl-last-stage at 10 triplets, each method's schedule" || fail "report rows or schedule"
 import json, sys
-rows = {(r["method"], r["triplets"]) for r in json.load(open(sys.argv[1]))["rows"]}
-sys.exit(0 if {("rapl", 10), ("rapl-last-stage", 10), ("rlhf", 10)} <= rows else 1)
+j = json.load(open(sys.argv[1]))
+rows = {(r["method"], r["triplets"]) for r in j["rows"]}
+schedule = (j["rapl_frame_stride"], j["rapl_patience"], j["rapl_last_stage_frame_stride"], j["rapl_last_stage_patience"])
+sys.exit(0 if {("rapl", 10), ("rapl-last-stage", 10), ("rlhf", 10)} <= rows and schedule == (1, 0, 3, 10) else 1)
 PY
 
 if [ "$failures" -ne 0 ]; then echo "$failures check(s) failed"; exit 1; fi
