@@ -343,8 +343,8 @@ void write_experiment_report(const ExperimentResult& r, const ExperimentOptions&
   if (o.last_stage) {
     j["rapl_last_stage_frame_stride"] = stage.frame_stride;
     j["rapl_last_stage_patience"] = stage.patience;
+    j["rapl_last_stage_learning_rate"] = o.rapl.last_stage_learning_rate;
   }
-  if (o.last_stage) j["rapl_last_stage_learning_rate"] = o.rapl.last_stage_learning_rate;
   j["rapl_time_window"] = o.rapl.time_window;
   if (!r.eval_demos.empty()) {
     j["eval_demos"] = r.eval_demos;
@@ -503,8 +503,8 @@ void write_experiment_report(const ExperimentResult& r, const ExperimentOptions&
     md << "; " << method << " trained on " << (t.frame_stride > 1 ? "one frame in " + std::to_string(t.frame_stride) : std::string("every frame"))
        << (t.patience > 0 ? ", stopping after " + std::to_string(t.patience) + " epochs without a better validation loss" : "");
   };
-  schedule("RAPL", resolved(o.rapl, false));
-  if (o.last_stage) schedule("rapl-last-stage", resolved(o.rapl, true));
+  schedule("RAPL", head);
+  if (o.last_stage) schedule("rapl-last-stage", stage);
   md << ".\n\n"
      << "| method | triplets | Spearman rho (mean +- std over seeds) | Kendall tau (returns) | held-out triplet accuracy |\n"
      << "| --- | --- | --- | --- | --- |\n";
