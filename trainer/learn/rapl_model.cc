@@ -79,9 +79,10 @@ struct Embedded {
 Embedded embed_episodes(const RaplModel& m, const Frames& f, const std::vector<prefs::Triplet>& ts) {
   Embedded out;
   std::vector<const torch::Tensor*> seqs;
-  for (const auto& t : ts)
-    for (const auto* id : {&t.anchor, &t.closer, &t.farther})
-      if (out.row.emplace(*id, static_cast<long>(seqs.size())).second) seqs.push_back(&f.of(*id));
+  for (const auto& id : prefs::distinct_episodes(ts)) {
+    out.row.emplace(id, static_cast<long>(seqs.size()));
+    seqs.push_back(&f.of(id));
+  }
   const Batch b = stack(seqs);
   out.e = m.embed(b.x);
   out.len = b.len;
@@ -167,9 +168,10 @@ torch::Tensor demo_loss(const RaplModel& m, const Frames& f, const Batch& demos,
   std::map<std::string, long> own;
   std::vector<const torch::Tensor*> videos;
   if (!embedded)
-    for (const auto& t : ts)
-      for (const auto* id : {&t.anchor, &t.closer, &t.farther})
-        if (own.emplace(*id, static_cast<long>(videos.size())).second) videos.push_back(&f.of(*id));
+    for (const auto& id : prefs::distinct_episodes(ts)) {
+      own.emplace(id, static_cast<long>(videos.size()));
+      videos.push_back(&f.of(id));
+    }
   const std::map<std::string, long>& index = embedded ? embedded->row : own;
   std::vector<long> better, worse;
   for (const auto& t : ts) {
@@ -485,12 +487,11 @@ RaplModel train_rapl(const DatasetFeatures& f, const std::vector<prefs::Triplet>
   if (o.frame_weight > 0) {
     torch::NoGradGuard no_grad;
     const auto add = [&](const std::vector<prefs::Triplet>& ts) {
-      for (const auto& t : ts)
-        for (const auto* id : {&t.anchor, &t.closer, &t.farther})
-          if (!start_costs.count(*id)) {
-            const torch::Tensor e0 = m.embed(f.at(*id).features);  // the start head
-            start_costs.emplace(*id, cosine_cost(e0, e0));
-          }
+      for (const auto& id : prefs::distinct_episodes(ts))
+        if (!start_costs.count(id)) {
+          const torch::Tensor e0 = m.embed(f.at(id).features);  // the start head
+          start_costs.emplace(id, cosine_cost(e0, e0));
+        }
     };
     add(train);
     add(val);
@@ -579,9 +580,8 @@ RaplModel train_rapl(const DatasetFeatures& f, const std::vector<prefs::Triplet>
       torch::Tensor loss;
       if (o.frame_stride > 1) {
         kept.clear();
-        for (const auto& t : batch)
-          for (const auto* id : {&t.anchor, &t.closer, &t.farther})
-            if (!kept.count(*id)) kept.emplace(*id, strided(f.at(*id).features, o.frame_stride, frame_rng));
+        for (const auto& id : prefs::distinct_episodes(batch))
+          kept.emplace(id, strided(f.at(id).features, o.frame_stride, frame_rng));
         std::vector<torch::Tensor> demo_kept;
         if (o.demo_weight > 0)
           for (const auto& d : demo_features) demo_kept.push_back(strided(d, o.frame_stride, frame_rng));

@@ -25,6 +25,15 @@ std::string key_of(const Triplet& t) {
 
 }  // namespace
 
+std::vector<std::string> distinct_episodes(const std::vector<Triplet>& triplets) {
+  std::vector<std::string> out;
+  std::set<std::string> seen;
+  for (const auto& t : triplets)
+    for (const auto* id : {&t.anchor, &t.closer, &t.farther})
+      if (seen.insert(*id).second) out.push_back(*id);
+  return out;
+}
+
 std::string to_json_line(const Triplet& t) {
   ordered_json j;
   j["anchor"] = t.anchor;

@@ -39,6 +39,10 @@ std::vector<Triplet> read_preferences(const std::filesystem::path& file);
 void check_against(const std::vector<Triplet>& triplets, const data::Manifest& manifest,
                    const std::filesystem::path& file);
 
+/// The episodes the triplets show, each once, in order of first appearance (anchor, closer,
+/// farther of the first triplet, then of the next, ...).
+std::vector<std::string> distinct_episodes(const std::vector<Triplet>& triplets);
+
 /// One JSON line (without the newline), keys in the documented order.
 std::string to_json_line(const Triplet& t);
 

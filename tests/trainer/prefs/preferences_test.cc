@@ -201,5 +201,14 @@ TEST(PreferenceFile, CheckAgainstNamesTheMissingEpisode) {
   }
 }
 
+TEST(Triplets, DistinctEpisodesInOrderOfFirstAppearance) {
+  const std::vector<Triplet> ts = {{"ep-105", "ep-101", "ep-102", "human", "me", ""},
+                                   {"ep-101", "ep-107", "ep-105", "human", "me", ""},
+                                   {"ep-103", "ep-102", "ep-107", "human", "me", ""}};
+  EXPECT_EQ(distinct_episodes(ts),
+            (std::vector<std::string>{"ep-105", "ep-101", "ep-102", "ep-107", "ep-103"}));
+  EXPECT_TRUE(distinct_episodes({}).empty());
+}
+
 }  // namespace
 }  // namespace rapl::prefs
