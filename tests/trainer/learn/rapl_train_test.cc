@@ -495,7 +495,9 @@ TEST(RaplTrain, PatienceStopsAfterEpochsWithoutABetterValidationLoss) {
   cut.patience = 0;
   cut.epochs = stop + 1;
   EXPECT_TRUE(torch::equal(early.weight, train_rapl(f, ts, cut, nullptr).weight));
-  if (all_h.best_epoch == best) EXPECT_TRUE(torch::equal(early.weight, all.weight));
+  if (all_h.best_epoch == best) {
+    EXPECT_TRUE(torch::equal(early.weight, all.weight));
+  }
 }
 
 TEST(RaplTrain, DefaultScheduleIsEveryFrameForTheHeadAndStridedForTheLastStage) {
