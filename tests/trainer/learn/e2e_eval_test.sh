@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Slow end-to-end check of reward learning: a small avoid dataset -> simulated-human triplets ->
 # rapl eval. RAPL's held-out triplet accuracy must beat pretrained-OT's by at least 0.02 and
-# chance (0.5) by at least 0.15 (measured: 0.750 vs 0.683, docs/reward-learning.md).
+# chance (0.5) by at least 0.15 (measured with the shipped backbone: 0.793 vs 0.667,
+# docs/reward-learning.md, "The default backbone becomes recipe P").
 #   e2e_eval_test.sh <rapl> <backbone.pt>
 set -euo pipefail
 RAPL=$1 BACKBONE=$2
