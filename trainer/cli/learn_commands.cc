@@ -40,7 +40,7 @@ void add_learn_commands(CLI::App& app, int* /*status*/) {
   CLI::App* pretrain = app.add_subcommand(
       "pretrain", "self-supervised pre-training of a backbone on unlabeled frames (no labels used)");
   pretrain->add_option("--data", o->datasets, "dataset folders (repeat --data)")->required();
-  pretrain->add_option("--backbone", o->topology, "topology: small-resnet, resnet18")->capture_default_str();
+  pretrain->add_option("--backbone", o->topology, "topology: small-resnet, small-resnet-grid2 (a 2x2 grid readout, 512-d), resnet18")->capture_default_str();
   pretrain->add_option("--steps", o->steps, "optimisation steps")->capture_default_str();
   pretrain->add_option("--batch", o->batch, "positive pairs per step")->capture_default_str();
   pretrain->add_option("--lr", o->learning_rate, "Adam learning rate")->capture_default_str();
@@ -71,6 +71,32 @@ void add_learn_commands(CLI::App& app, int* /*status*/) {
     png += ".loss.png";
     report::line_plot(png, {"rapl pretrain: " + o->topology, "step", "loss"}, {s});
     std::printf("wrote %s\n", png.c_str());
+  });
+
+  struct ConvertArgs {
+    fs::path backbone, out;
+    std::string topology;
+  };
+  auto cv = std::make_shared<ConvertArgs>();
+  CLI::App* backbone_cmd = app.add_subcommand("backbone", "backbone files");
+  backbone_cmd->require_subcommand(1);
+  CLI::App* convert = backbone_cmd->add_subcommand(
+      "convert", "the same weights under another topology with the same tensors (small-resnet <-> small-resnet-grid2)");
+  convert->add_option("--backbone", cv->backbone, "backbone file to read")->required();
+  convert->add_option("--topology", cv->topology, "topology to write: small-resnet, small-resnet-grid2")->required();
+  convert->add_option("--out", cv->out, "backbone file to write (must not exist)")->required();
+  convert->callback([cv] {
+    if (fs::exists(cv->out)) throw std::runtime_error(cv->out.string() + ": already exists; nothing was written");
+    auto in = learn::load_backbone(cv->backbone);
+    std::shared_ptr<learn::Backbone> out;
+    try {
+      out = learn::with_topology(*in, cv->topology);
+    } catch (const std::exception& e) {
+      throw std::runtime_error(cv->backbone.string() + ": " + e.what());
+    }
+    learn::save_backbone(*out, cv->out);
+    std::printf("wrote %s: %s (%d-d features), the weights of %s (%s)\n", cv->out.c_str(), out->topology().c_str(),
+                out->feature_dim(), cv->backbone.c_str(), in->topology().c_str());
   });
 
   auto data = std::make_shared<std::vector<fs::path>>();

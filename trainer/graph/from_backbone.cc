@@ -11,7 +11,8 @@ namespace {
 
 class Builder {
  public:
-  explicit Builder(learn::Backbone& b) : topology_(b.topology()), tensors_(learn::named_tensors(b)) {
+  explicit Builder(learn::Backbone& b)
+      : topology_(b.topology()), grid_(static_cast<std::uint32_t>(b.readout_grid())), tensors_(learn::named_tensors(b)) {
     for (const auto& m : b.named_modules("", false))
       if (const auto* bn = m.value()->as<torch::nn::BatchNorm2d>()) eps_[m.key()] = bn->options.eps();
   }
@@ -35,13 +36,7 @@ class Builder {
         x = add(p + "add", y, skip);
       }
     }
-    Op op;
-    op.kind = OpKind::kGlobalAvgPool;
-    op.name = "avgpool";
-    op.input0 = x;
-    op.output = g_.add_tensor("features", 1, 1, g_.tensors[x].c);
-    g_.ops.push_back(op);
-    g_.output = op.output;
+    g_.output = grid_ == 1 ? global_avg_pool(x) : grid_avg_pool(x);
     const std::string problem = validate(g_);
     if (!problem.empty()) throw std::invalid_argument("to_float_graph(" + topology_ + "): " + problem);
     return std::move(g_);
@@ -102,6 +97,41 @@ class Builder {
     return g_.ops.back().output;
   }
 
+  std::uint32_t global_avg_pool(std::uint32_t in) {
+    Op op;
+    op.kind = OpKind::kGlobalAvgPool;
+    op.name = "avgpool";
+    op.input0 = in;
+    op.output = g_.add_tensor("features", 1, 1, g_.tensors[in].c);
+    g_.ops.push_back(std::move(op));
+    return g_.ops.back().output;
+  }
+
+  // The grid readout (grid x grid average pools, cell-major features) as a convolution with
+  // kernel = stride = the cell size and weight 1 / cell area from each channel to itself only:
+  // the int8 runtime runs it with its convolution kernels (the weight quantizes exactly to
+  // 127 steps), and its NHWC output is the trainer's feature order (backbone.cc).
+  std::uint32_t grid_avg_pool(std::uint32_t in) {
+    const Tensor t = g_.tensors[in];
+    if (t.h % grid_ != 0 || t.w % grid_ != 0)
+      throw std::invalid_argument("to_float_graph(" + topology_ + "): the last map is " + std::to_string(t.h) + "x" +
+                                  std::to_string(t.w) + ", not divisible into a " + std::to_string(grid_) + "x" +
+                                  std::to_string(grid_) + " grid (choose an input size whose last map divides)");
+    const std::uint32_t kh = t.h / grid_, kw = t.w / grid_;
+    Op op;
+    op.kind = OpKind::kConv2D;
+    op.name = "avgpool";
+    op.input0 = in;
+    op.window = {kh, kw, kh, kw, 0, 0, 0, 0};
+    op.weights.assign(std::size_t{t.c} * kh * kw * t.c, 0.0f);  // [Cout][kh][kw][Cin]
+    for (std::uint32_t c = 0; c < t.c; ++c)
+      for (std::uint32_t k = 0; k < kh * kw; ++k) op.weights[(std::size_t{c} * kh * kw + k) * t.c + c] = 1.0f / static_cast<float>(kh * kw);
+    op.bias.assign(t.c, 0.0f);
+    op.output = g_.add_tensor("features", grid_, grid_, t.c);
+    g_.ops.push_back(std::move(op));
+    return g_.ops.back().output;
+  }
+
   std::uint32_t add(const std::string& name, std::uint32_t a, std::uint32_t b) {
     Op op;
     op.kind = OpKind::kAdd;
@@ -116,6 +146,7 @@ class Builder {
   }
 
   std::string topology_;
+  std::uint32_t grid_;
   std::map<std::string, torch::Tensor> tensors_;
   std::map<std::string, double> eps_;
   FloatGraph g_;
@@ -133,9 +164,9 @@ FloatGraph to_float_graph(learn::Backbone& backbone, std::uint32_t input_h, std:
     return *g;
   }
   const std::string topology = backbone.topology();
-  if (topology != "small-resnet" && topology != "resnet18")
+  if (topology != "small-resnet" && topology != "small-resnet-grid2" && topology != "resnet18")
     throw std::invalid_argument("to_float_graph: unknown backbone topology '" + topology +
-                                "' (known: small-resnet, resnet18, graph backbones)");
+                                "' (known: small-resnet, small-resnet-grid2, resnet18, graph backbones)");
   return Builder(backbone).build(input_h ? input_h : kDefaultInputSize, input_w ? input_w : kDefaultInputSize);
 }
 

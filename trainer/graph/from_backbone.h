@@ -1,8 +1,9 @@
 #pragma once
 /// @file
 /// A trainer backbone as a FloatGraph, so the export and the float reference executor can run
-/// it: "small-resnet" and "resnet18" (trainer/learn/backbone.h, torchvision layout) with
-/// eval-mode BatchNorm folded into the convolutions; a graph backbone (graph_backbone.h) gives
+/// it: "small-resnet", "small-resnet-grid2" and "resnet18" (trainer/learn/backbone.h,
+/// torchvision layout) with eval-mode BatchNorm folded into the convolutions (the grid readout
+/// becomes a fixed average-pooling convolution); a graph backbone (graph_backbone.h) gives
 /// back the graph it runs.
 ///
 ///   auto backbone = rapl::learn::load_backbone("models/small-resnet.pt");

@@ -46,12 +46,13 @@ nn::Sequential make_layer(int in, int out, int blocks, int stride) {
   return layer;
 }
 
-// ResNet of torchvision's layout: conv1/bn1/maxpool stem, layer1..layer4, global average pool.
+// ResNet of torchvision's layout: conv1/bn1/maxpool stem, layer1..layer4, global average pool
+// (grid 1) or a grid x grid readout.
 class ResNet : public Backbone {
  public:
   ResNet(std::string topology, int stem_kernel, int stem_width, std::vector<int> widths,
-         std::vector<int> blocks)
-      : topology_(std::move(topology)), feature_dim_(widths.back()) {
+         std::vector<int> blocks, int grid = 1)
+      : topology_(std::move(topology)), feature_dim_(widths.back() * grid * grid), grid_(grid) {
     conv1_ = register_module("conv1", conv(3, stem_width, stem_kernel, 2, stem_kernel / 2));
     bn1_ = register_module("bn1", nn::BatchNorm2d(stem_width));
     int in = stem_width;
@@ -69,15 +70,21 @@ class ResNet : public Backbone {
     return x;
   }
   torch::Tensor forward_last_stage(torch::Tensor x) override {
-    return torch::adaptive_avg_pool2d(layers_.back()->forward(x), {1, 1}).flatten(1);
+    x = layers_.back()->forward(x);
+    if (grid_ == 1) return torch::adaptive_avg_pool2d(x, {1, 1}).flatten(1);
+    // The grid readout, cell-major (row, column, channel): the order of the int8 runtime's
+    // NHWC tensors, so the exported head reads the same features (trainer/graph/from_backbone.cc).
+    return torch::adaptive_avg_pool2d(x, {grid_, grid_}).permute({0, 2, 3, 1}).flatten(1);
   }
   std::string last_stage_prefix() const override { return "layer" + std::to_string(layers_.size()) + "."; }
   std::string topology() const override { return topology_; }
   int feature_dim() const override { return feature_dim_; }
+  int readout_grid() const override { return static_cast<int>(grid_); }
 
  private:
   std::string topology_;
   int feature_dim_;
+  long grid_;
   nn::Conv2d conv1_{nullptr};
   nn::BatchNorm2d bn1_{nullptr};
   std::vector<nn::Sequential> layers_;
@@ -119,7 +126,7 @@ torch::Tensor Backbone::forward_to_last_stage(torch::Tensor) { no_last_stage(*th
 torch::Tensor Backbone::forward_last_stage(torch::Tensor) { no_last_stage(*this); }
 std::string Backbone::last_stage_prefix() const { no_last_stage(*this); }
 
-std::vector<std::string> backbone_topologies() { return {"small-resnet", "resnet18"}; }
+std::vector<std::string> backbone_topologies() { return {"small-resnet", "small-resnet-grid2", "resnet18"}; }
 
 std::shared_ptr<Backbone> make_backbone(const std::string& topology, std::uint64_t seed) {
   torch::manual_seed(static_cast<std::int64_t>(seed & 0x7FFFFFFFFFFFFFFFULL));
@@ -127,11 +134,14 @@ std::shared_ptr<Backbone> make_backbone(const std::string& topology, std::uint64
   if (topology == "small-resnet") {
     b = std::make_shared<ResNet>(topology, 3, 16, std::vector<int>{16, 32, 64, 128},
                                  std::vector<int>{1, 1, 1, 1});
+  } else if (topology == "small-resnet-grid2") {
+    b = std::make_shared<ResNet>(topology, 3, 16, std::vector<int>{16, 32, 64, 128},
+                                 std::vector<int>{1, 1, 1, 1}, 2);
   } else if (topology == "resnet18") {
     b = std::make_shared<ResNet>(topology, 7, 64, std::vector<int>{64, 128, 256, 512},
                                  std::vector<int>{2, 2, 2, 2});
   } else {
-    throw std::invalid_argument("unknown backbone '" + topology + "' (valid: small-resnet, resnet18)");
+    throw std::invalid_argument("unknown backbone '" + topology + "' (valid: small-resnet, small-resnet-grid2, resnet18)");
   }
   init_weights(*b);
   return b;
@@ -159,6 +169,17 @@ void set_named_tensors(Backbone& backbone, const std::map<std::string, torch::Te
   }
   for (const auto& [name, value] : mine)
     if (!tensors.count(name)) throw std::runtime_error("weights lack tensor '" + name + "'");
+}
+
+std::shared_ptr<Backbone> with_topology(Backbone& backbone, const std::string& topology) {
+  auto out = make_backbone(topology, 0);
+  try {
+    set_named_tensors(*out, named_tensors(backbone));
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error(backbone.topology() + " weights do not fit " + topology + ": " + e.what());
+  }
+  out->eval();
+  return out;
 }
 
 std::uint64_t weights_digest(Backbone& backbone) {

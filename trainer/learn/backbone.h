@@ -8,6 +8,9 @@
 ///  - "small-resnet": the default, shipped with the repo (models/small-resnet.pt), a ResNet-style
 ///    network of 4 stages x 1 BasicBlock (widths 16-32-64-128, 128-d features), pre-trained
 ///    self-supervised on unlabeled frames by `rapl pretrain` (pretrain.h).
+///  - "small-resnet-grid2": the same network (same tensors, so small-resnet weights load into it)
+///    read out by a 2 x 2 grid of average pools instead of one global pool: 4 x 128 = 512-d
+///    features, cell-major (row, column, channel), so they keep where things are in the frame.
 ///  - "resnet18": torchvision's ResNet-18 (BasicBlock, [2,2,2,2], widths 64-512, 512-d), with
 ///    torchvision's parameter names, so ImageNet weights can be dropped in (set_named_tensors).
 ///
@@ -34,12 +37,15 @@ class Backbone : public torch::nn::Module {
   /// The three last-stage members exist for small-resnet and resnet18; other backbones (an
   /// imported ONNX graph) throw std::invalid_argument.
   virtual torch::Tensor forward_to_last_stage(torch::Tensor images);
-  /// The last stage and the global average pool: N x C x H x W maps -> N x feature_dim.
+  /// The last stage and the readout pool: N x C x H x W maps -> N x feature_dim.
   virtual torch::Tensor forward_last_stage(torch::Tensor maps);
   /// The name prefix of the last stage's tensors in named_tensors ("layer4.").
   virtual std::string last_stage_prefix() const;
   virtual std::string topology() const = 0;
   virtual int feature_dim() const = 0;
+  /// The readout: 1 for a global average pool; G for a G x G grid of average pools (adaptive,
+  /// as torch's adaptive_avg_pool2d), features ordered cell-major (row, column, channel).
+  virtual int readout_grid() const { return 1; }
 };
 
 /// A fresh backbone with seeded random weights. @throws std::invalid_argument listing the
@@ -57,6 +63,11 @@ std::map<std::string, torch::Tensor> named_tensors(Backbone& backbone);
 /// Replaces weights by name; every name must exist and every shape match.
 /// @throws std::runtime_error naming the first mismatch.
 void set_named_tensors(Backbone& backbone, const std::map<std::string, torch::Tensor>& tensors);
+
+/// The same weights under another topology with the same tensors (small-resnet <->
+/// small-resnet-grid2: another readout of the same network). @throws std::invalid_argument for
+/// an unknown topology, std::runtime_error naming the first tensor that does not fit.
+std::shared_ptr<Backbone> with_topology(Backbone& backbone, const std::string& topology);
 
 /// A 64-bit digest of topology and weights: the feature cache key.
 std::uint64_t weights_digest(Backbone& backbone);

@@ -156,5 +156,43 @@ schedule = (j["rapl_frame_stride"], j["rapl_patience"], j["rapl_last_stage_frame
 sys.exit(0 if {("rapl", 10), ("rapl-last-stage", 10), ("rlhf", 10)} <= rows and schedule == (1, 0, 3, 10) else 1)
 PY
 
+# The grid readout (small-resnet-grid2, 2 x 2 average pools, 512-d): the export turns the pools
+# into an averaging convolution, and the runtime's int8 rewards follow the trainer's, head-only
+# and with the last stage trained.
+G=$WORK/grid.pt
+out=$("$RAPL" backbone convert --backbone "$BACKBONE" --topology small-resnet-grid2 --out "$G" 2>&1) \
+  && [[ "$out" == *"small-resnet-grid2 (512-d features)"* ]] && pass "convert the backbone to the grid readout" \
+  || fail "backbone convert: $out"
+expect_fail "convert onto an existing file" "grid.pt: already exists; nothing was written" \
+  "$RAPL" backbone convert --backbone "$BACKBONE" --topology small-resnet-grid2 --out "$G"
+expect_fail "convert to a topology with other tensors" "small-resnet weights do not fit resnet18: .*has (no tensor|shape)" \
+  "$RAPL" backbone convert --backbone "$BACKBONE" --topology resnet18 --out "$WORK/no.pt"
+expect_fail "convert to an unknown topology" "unknown backbone 'vit' \(valid: small-resnet, small-resnet-grid2, resnet18\)" \
+  "$RAPL" backbone convert --backbone "$BACKBONE" --topology vit --out "$WORK/no.pt"
+[ ! -e "$WORK/no.pt" ] && pass "refused conversions wrote nothing" || fail "a refused conversion wrote $WORK/no.pt"
+for variant in head-only last-stage; do
+  extra=(); [ "$variant" = last-stage ] && extra=(--last-stage)
+  expect_ok "grid $variant: train" "$RAPL" train rapl -q --data "$D" --prefs "$WORK/p.jsonl" --backbone "$G" --epochs 2 \
+    --demos "$E" "${extra[@]}" --out "$WORK/grid-$variant.pt"
+  expect_ok "grid $variant: export" "$RAPL" export -q --model "$WORK/grid-$variant.pt" --demos "$E" --calib-data "$D" \
+    --calib-frames 64 --out "$WORK/grid-$variant.rapl"
+  out=$("$RAPL" inspect "$WORK/grid-$variant.rapl")
+  [[ "$out" == *"[4x4x128 "*"-> t"*"[2x2x128 "*"k2x2 s2"* && "$out" == *"fully_connected t"*"[2x2x128 "* ]] \
+    && pass "grid $variant: a 2x2 averaging convolution feeds the head" || fail "grid $variant: inspect: $out"
+  expect_ok "grid $variant: expected" "$RAPL" expected --model "$WORK/grid-$variant.pt" --demos "$E" --data "$D" --episodes 4 \
+    --out "$WORK/grid-$variant.json"
+  out=$("$RUNTIME" check --artifact "$WORK/grid-$variant.rapl" --expected "$WORK/grid-$variant.json" 2>&1) \
+    && pass "grid $variant: runtime check" || fail "grid $variant: runtime check: $out"
+  cos=$(grep -o 'int8 vs float mean [0-9.]*' <<<"$out" | awk '{print $5}')
+  rho=$(grep -o 'trainer reward mean [0-9.]*' <<<"$out" | awk '{print $4}')
+  awk -v c="${cos:-0}" 'BEGIN { exit !(c > 0.95) }' && pass "grid $variant: embedding cosine $cos > 0.95" \
+    || fail "grid $variant: embedding cosine '$cos'"
+  awk -v r="${rho:-0}" 'BEGIN { exit !(r > 0.9) }' && pass "grid $variant: reward Spearman $rho > 0.9" \
+    || fail "grid $variant: reward Spearman '$rho'"
+done
+expect_fail "a small-resnet model with a grid backbone" "was trained on backbone small-resnet .*grid.pt is small-resnet-grid2" \
+  "$RAPL" export -q --model "$M" --backbone "$G" --demos "$E" --calib-data "$D" --out "$WORK/no.rapl"
+[ ! -e "$WORK/no.rapl" ] && pass "refused export wrote nothing" || fail "refused export wrote $WORK/no.rapl"
+
 if [ "$failures" -ne 0 ]; then echo "$failures check(s) failed"; exit 1; fi
 echo "all export checks passed"

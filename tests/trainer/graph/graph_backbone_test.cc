@@ -52,7 +52,7 @@ TEST_P(ToFloatGraph, ExecutorMatchesTorchForward) {
   const FloatGraph g = to_float_graph(*b);
   ASSERT_EQ(validate(g), "");
   EXPECT_EQ(g.tensors[g.input].h, 112u);
-  EXPECT_EQ(g.tensors[g.output].c, static_cast<std::uint32_t>(b->feature_dim()));
+  EXPECT_EQ(g.tensors[g.output].elements(), static_cast<std::uint64_t>(b->feature_dim()));
   EXPECT_FLOAT_EQ(g.preprocess.mean[0], 0.0f);
   EXPECT_FLOAT_EQ(g.preprocess.stddev[0], 1.0f);
   EXPECT_FLOAT_EQ(g.preprocess.pixel_scale, 1.0f / 255.0f);
@@ -71,6 +71,12 @@ TEST_P(ToFloatGraph, ExecutorMatchesTorchForward) {
   std::cout << "[ figures  ] " << GetParam() << " (random weights, random BN): FloatExecutor vs torch forward, worst rel L2 "
             << worst.rel_l2 << ", max abs / max |ref| " << worst.max_rel << "\n";
 
+  // A graph backbone outputs a feature vector (what an ONNX import ends in); the grid readout's
+  // graph ends in a 2 x 2 map, which only the export's head reads.
+  if (b->readout_grid() != 1) {
+    EXPECT_THROW(make_graph_backbone(g, "graph:" + GetParam()), std::invalid_argument);
+    return;
+  }
   // The graph as a torch backbone, batched, at the graph's size and at another one.
   auto gb = make_graph_backbone(g, "graph:" + GetParam());
   for (const auto& [h, w] : {std::pair{112, 112}, std::pair{96, 128}}) {
@@ -87,7 +93,25 @@ TEST_P(ToFloatGraph, ExecutorMatchesTorchForward) {
   EXPECT_THROW(to_float_graph(*gb, 64, 64), std::invalid_argument);
 }
 
-INSTANTIATE_TEST_SUITE_P(Topologies, ToFloatGraph, ::testing::Values("small-resnet", "resnet18"));
+INSTANTIATE_TEST_SUITE_P(Topologies, ToFloatGraph, ::testing::Values("small-resnet", "small-resnet-grid2", "resnet18"));
+
+TEST(ToFloatGraphOptions, GridReadoutIsAnAveragingConvolutionOnADivisibleMap) {
+  auto b = learn::make_backbone("small-resnet-grid2", 1);
+  const FloatGraph g = to_float_graph(*b);
+  const Op& pool = g.ops.back();
+  EXPECT_EQ(pool.kind, OpKind::kConv2D);
+  EXPECT_EQ(pool.window.kernel_h, 2u);
+  EXPECT_EQ(pool.window.stride_w, 2u);
+  EXPECT_EQ(g.tensors[g.output].h, 2u);
+  EXPECT_EQ(g.tensors[g.output].c, 128u);
+  // 128 x 80: the last map is 4 x 3, which has no 2 x 2 grid of equal cells.
+  try {
+    (void)to_float_graph(*b, 128, 80);
+    ADD_FAILURE() << "expected std::invalid_argument";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("not divisible into a 2x2 grid"), std::string::npos) << e.what();
+  }
+}
 
 TEST(ToFloatGraphOptions, OtherSizesAndUnknownTopology) {
   auto b = learn::make_backbone("small-resnet", 1);

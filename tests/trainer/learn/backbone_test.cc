@@ -63,7 +63,34 @@ TEST(Backbone, TopologiesAndFeatureSizes) {
   r18->eval();
   EXPECT_EQ(r18->feature_dim(), 512);
   EXPECT_EQ(r18->forward(torch::rand({1, 3, 112, 112})).sizes(), (std::vector<long>{1, 512}));
+  auto grid = make_backbone("small-resnet-grid2", 1);
+  grid->eval();
+  EXPECT_EQ(grid->feature_dim(), 512);
+  EXPECT_EQ(grid->readout_grid(), 2);
+  EXPECT_EQ(small->readout_grid(), 1);
+  EXPECT_EQ(grid->forward(torch::rand({2, 3, 112, 112})).sizes(), (std::vector<long>{2, 512}));
   EXPECT_THROW(make_backbone("vit", 0), std::invalid_argument);
+}
+
+TEST(Backbone, GridReadoutIsCellMajorAveragePoolsOfTheSameNetwork) {
+  torch::NoGradGuard no_grad;
+  auto small = make_backbone("small-resnet", 5);
+  auto grid = make_backbone("small-resnet-grid2", 9);
+  set_named_tensors(*grid, named_tensors(*small));  // the same tensors: small-resnet weights load
+  small->eval();
+  grid->eval();
+  EXPECT_EQ(named_tensors(*grid).size(), named_tensors(*small).size());
+  EXPECT_NE(weights_digest(*grid), weights_digest(*small));  // the readout is part of the cache key
+  const torch::Tensor x = torch::rand({3, 3, 112, 112});
+  const torch::Tensor pooled = small->forward(x), cells = grid->forward(x);
+  // At 112 x 112 the last map is 4 x 4, so the mean of the four cells is the global mean; taken
+  // over rows of 128 it holds only if the features are cell-major (cell * 128 + channel).
+  EXPECT_TRUE(torch::allclose(cells.view({3, 4, 128}).mean(1), pooled, 1e-5, 1e-6));
+  EXPECT_FALSE(torch::allclose(cells.view({3, 128, 4}).mean(2), pooled, 1e-5, 1e-6));
+  // The cells of a mirrored frame are its own (not a reordering the global pool would hide).
+  const torch::Tensor flipped = grid->forward(x.flip({3})).view({3, 2, 2, 128});
+  EXPECT_FALSE(torch::allclose(flipped, cells.view({3, 2, 2, 128}), 1e-3, 1e-3));
+  EXPECT_TRUE(torch::allclose(flipped.mean({1, 2}), small->forward(x.flip({3})), 1e-5, 1e-6));
 }
 
 TEST(Backbone, ResNet18UsesTorchvisionNamesAndShapes) {
@@ -265,7 +292,8 @@ TEST(Pretrain, CosineLearningRate) {
 // The last-stage variant: the split forward, its cache, and training the stage with the head.
 TEST(Backbone, LastStageSplitsTheForward) {
   torch::NoGradGuard no_grad;
-  for (const auto& [topology, channels] : {std::pair{"small-resnet", 64L}, std::pair{"resnet18", 256L}}) {
+  for (const auto& [topology, channels] :
+       {std::pair{"small-resnet", 64L}, std::pair{"small-resnet-grid2", 64L}, std::pair{"resnet18", 256L}}) {
     SCOPED_TRACE(topology);
     auto b = make_backbone(topology, 1);
     b->eval();
