@@ -91,7 +91,7 @@ void add_learn_commands(CLI::App& app, int* /*status*/) {
     std::shared_ptr<learn::Backbone> out;
     try {
       out = learn::with_topology(*in, cv->topology);
-    } catch (const std::exception& e) {
+    } catch (const std::runtime_error& e) {  // the file's tensors do not fit (an unknown topology is not the file's fault)
       throw std::runtime_error(cv->backbone.string() + ": " + e.what());
     }
     learn::save_backbone(*out, cv->out);

@@ -34,7 +34,7 @@ class Backbone : public torch::nn::Module {
   virtual torch::Tensor forward(torch::Tensor images) = 0;
   /// The network up to the input of its last stage: N x C x H x W maps (small-resnet at 112 x
   /// 112: 64 x 7 x 7). RAPL's last-stage variant caches these and trains the last stage.
-  /// The three last-stage members exist for small-resnet and resnet18; other backbones (an
+  /// The three last-stage members exist for small-resnet(-grid2) and resnet18; other backbones (an
   /// imported ONNX graph) throw std::invalid_argument.
   virtual torch::Tensor forward_to_last_stage(torch::Tensor images);
   /// The last stage and the readout pool: N x C x H x W maps -> N x feature_dim.

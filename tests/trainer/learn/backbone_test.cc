@@ -75,22 +75,33 @@ TEST(Backbone, TopologiesAndFeatureSizes) {
 TEST(Backbone, GridReadoutIsCellMajorAveragePoolsOfTheSameNetwork) {
   torch::NoGradGuard no_grad;
   auto small = make_backbone("small-resnet", 5);
-  auto grid = make_backbone("small-resnet-grid2", 9);
-  set_named_tensors(*grid, named_tensors(*small));  // the same tensors: small-resnet weights load
-  small->eval();
-  grid->eval();
+  auto grid = with_topology(*small, "small-resnet-grid2");  // the same tensors: small-resnet weights load
+  EXPECT_EQ(grid->topology(), "small-resnet-grid2");
   EXPECT_EQ(named_tensors(*grid).size(), named_tensors(*small).size());
   EXPECT_NE(weights_digest(*grid), weights_digest(*small));  // the readout is part of the cache key
+  small->eval();
   const torch::Tensor x = torch::rand({3, 3, 112, 112});
   const torch::Tensor pooled = small->forward(x), cells = grid->forward(x);
-  // At 112 x 112 the last map is 4 x 4, so the mean of the four cells is the global mean; taken
-  // over rows of 128 it holds only if the features are cell-major (cell * 128 + channel).
+  // Each feature is one cell's average of the last stage's output, at (row, column, channel).
+  torch::nn::Module* layer4 = nullptr;
+  for (const auto& c : small->named_children())
+    if (c.key() == "layer4") layer4 = c.value().get();
+  ASSERT_NE(layer4, nullptr);
+  const torch::Tensor last = dynamic_cast<torch::nn::SequentialImpl&>(*layer4).forward(small->forward_to_last_stage(x));
+  ASSERT_EQ(last.sizes(), (std::vector<long>{3, 128, 4, 4}));
+  const torch::Tensor by_cell = cells.view({3, 2, 2, 128});
+  for (long r = 0; r < 2; ++r)
+    for (long c = 0; c < 2; ++c) {
+      const torch::Tensor want = last.slice(2, 2 * r, 2 * r + 2).slice(3, 2 * c, 2 * c + 2).mean({2, 3});
+      EXPECT_TRUE(torch::allclose(by_cell.select(1, r).select(1, c), want, 1e-5, 1e-6)) << "cell " << r << "," << c;
+    }
+  // At 112 x 112 the mean of the four cells is the global pool.
   EXPECT_TRUE(torch::allclose(cells.view({3, 4, 128}).mean(1), pooled, 1e-5, 1e-6));
-  EXPECT_FALSE(torch::allclose(cells.view({3, 128, 4}).mean(2), pooled, 1e-5, 1e-6));
-  // The cells of a mirrored frame are its own (not a reordering the global pool would hide).
-  const torch::Tensor flipped = grid->forward(x.flip({3})).view({3, 2, 2, 128});
-  EXPECT_FALSE(torch::allclose(flipped, cells.view({3, 2, 2, 128}), 1e-3, 1e-3));
-  EXPECT_TRUE(torch::allclose(flipped.mean({1, 2}), small->forward(x.flip({3})), 1e-5, 1e-6));
+  // And back: the original file, digest and all.
+  auto back = with_topology(*grid, "small-resnet");
+  EXPECT_EQ(weights_digest(*back), weights_digest(*small));
+  EXPECT_THROW(with_topology(*small, "resnet18"), std::runtime_error);
+  EXPECT_THROW(with_topology(*small, "vit"), std::invalid_argument);
 }
 
 TEST(Backbone, ResNet18UsesTorchvisionNamesAndShapes) {
