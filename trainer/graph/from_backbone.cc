@@ -1,5 +1,6 @@
 #include "trainer/graph/from_backbone.h"
 
+#include <algorithm>
 #include <map>
 #include <stdexcept>
 
@@ -164,9 +165,13 @@ FloatGraph to_float_graph(learn::Backbone& backbone, std::uint32_t input_h, std:
     return *g;
   }
   const std::string topology = backbone.topology();
-  if (topology != "small-resnet" && topology != "small-resnet-grid2" && topology != "resnet18")
-    throw std::invalid_argument("to_float_graph: unknown backbone topology '" + topology +
-                                "' (known: small-resnet, small-resnet-grid2, resnet18, graph backbones)");
+  const std::vector<std::string> known = learn::backbone_topologies();
+  if (std::find(known.begin(), known.end(), topology) == known.end()) {
+    std::string list;
+    for (const auto& t : known) list += t + ", ";
+    throw std::invalid_argument("to_float_graph: unknown backbone topology '" + topology + "' (known: " + list +
+                                "graph backbones)");
+  }
   return Builder(backbone).build(input_h ? input_h : kDefaultInputSize, input_w ? input_w : kDefaultInputSize);
 }
 

@@ -131,17 +131,16 @@ std::vector<std::string> backbone_topologies() { return {"small-resnet", "small-
 std::shared_ptr<Backbone> make_backbone(const std::string& topology, std::uint64_t seed) {
   torch::manual_seed(static_cast<std::int64_t>(seed & 0x7FFFFFFFFFFFFFFFULL));
   std::shared_ptr<Backbone> b;
-  if (topology == "small-resnet") {
+  if (topology == "small-resnet" || topology == "small-resnet-grid2") {
     b = std::make_shared<ResNet>(topology, 3, 16, std::vector<int>{16, 32, 64, 128},
-                                 std::vector<int>{1, 1, 1, 1});
-  } else if (topology == "small-resnet-grid2") {
-    b = std::make_shared<ResNet>(topology, 3, 16, std::vector<int>{16, 32, 64, 128},
-                                 std::vector<int>{1, 1, 1, 1}, 2);
+                                 std::vector<int>{1, 1, 1, 1}, topology == "small-resnet-grid2" ? 2 : 1);
   } else if (topology == "resnet18") {
     b = std::make_shared<ResNet>(topology, 7, 64, std::vector<int>{64, 128, 256, 512},
                                  std::vector<int>{2, 2, 2, 2});
   } else {
-    throw std::invalid_argument("unknown backbone '" + topology + "' (valid: small-resnet, small-resnet-grid2, resnet18)");
+    std::string valid;
+    for (const auto& t : backbone_topologies()) valid += (valid.empty() ? "" : ", ") + t;
+    throw std::invalid_argument("unknown backbone '" + topology + "' (valid: " + valid + ")");
   }
   init_weights(*b);
   return b;
