@@ -28,7 +28,7 @@ std::string fmt_weight(double w) {
 constexpr const char* kThreadsHelp = "intra-op threads (1 is fastest here; results are deterministic per thread count)";
 constexpr const char* kFrameStrideHelp =
     "training steps see every k-th frame of each video and demo, from a random offset; validation and the reward use "
-    "all (0: 1 for the head alone, 3 with --last-stage unless --frame-weight or --time-weight is set)";
+    "all (0: 1 for the head alone, 3 with --last-stage unless --time-weight is set)";
 constexpr const char* kPatienceHelp =
     "stop after this many epochs without a better validation loss (0: every epoch; -1: 0 for the head alone, 10 with "
     "--last-stage)";

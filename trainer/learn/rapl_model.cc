@@ -47,6 +47,8 @@ Batch stack(const std::vector<torch::Tensor>& seqs) {
 struct Frames {
   std::function<const torch::Tensor&(const std::string&)> of;
   const DatasetFeatures* full;
+  /// The indices (into the full video) of the frames of(id) holds; null: every frame.
+  std::function<const torch::Tensor*(const std::string&)> index = [](const std::string&) { return nullptr; };
   long length(const std::string& id) const { return full->at(id).features.size(0); }
 };
 
@@ -54,12 +56,16 @@ Frames all_frames(const DatasetFeatures& f) {
   return {[&f](const std::string& id) -> const torch::Tensor& { return f.at(id).features; }, &f};
 }
 
-// Every k-th frame (T x F), from an offset drawn in [0, min(k, T)): at least one frame.
-torch::Tensor strided(const torch::Tensor& x, int k, Rng& rng) {
-  const long t = x.size(0);
-  if (k <= 1) return x;
+// The indices of every k-th of t frames, from an offset drawn in [0, min(k, t)): at least one.
+torch::Tensor strided_index(long t, int k, Rng& rng) {
   const long offset = static_cast<long>(rng.below(static_cast<std::uint64_t>(std::min<long>(k, t))));
-  return x.index_select(0, torch::arange(offset, t, k, torch::kLong));
+  return torch::arange(offset, t, k, torch::kLong);
+}
+
+// Every k-th frame (T x F), from an offset drawn as strided_index does.
+torch::Tensor strided(const torch::Tensor& x, int k, Rng& rng) {
+  if (k <= 1) return x;
+  return x.index_select(0, strided_index(x.size(0), k, rng));
 }
 
 // The distinct episodes of a batch of triplets, embedded once: U x T x D (zero-padded), lengths
@@ -406,11 +412,12 @@ RaplTrainOptions resolved(const RaplTrainOptions& options, bool last_stage) {
   if (options.frame_stride < 0) throw std::invalid_argument("frame stride must be >= 1, or 0 for the default");
   if (options.patience < -1) throw std::invalid_argument("patience must be >= 0, or -1 for the default");
   RaplTrainOptions o = options;
-  const bool per_frame_terms = o.frame_weight > 0 || o.time_weight > 0;
-  if (o.frame_stride == 0) o.frame_stride = last_stage && !per_frame_terms ? kLastStageFrameStride : 1;
+  // The time-contrastive term's window counts frames, so it keeps every frame; the frame term
+  // compares a strided step's frames with their own start costs.
+  if (o.frame_stride == 0) o.frame_stride = last_stage && o.time_weight == 0 ? kLastStageFrameStride : 1;
   if (o.patience == -1) o.patience = last_stage ? kLastStagePatience : 0;
-  if (o.frame_stride > 1 && per_frame_terms)
-    throw std::invalid_argument("a frame stride above 1 cannot be combined with the frame or time-contrastive term");
+  if (o.frame_stride > 1 && o.time_weight > 0)
+    throw std::invalid_argument("a frame stride above 1 cannot be combined with the time-contrastive term");
   return o;
 }
 
@@ -516,7 +523,13 @@ RaplModel train_rapl(const DatasetFeatures& f, const std::vector<prefs::Triplet>
       for (const auto& id : ids) {
         const torch::Tensor e = embedded ? embedded->e[embedded->row.at(id)].narrow(0, 0, frames.of(id).size(0))
                                          : m.embed(frames.of(id));
-        if (o.frame_weight > 0) frame = frame + (cosine_cost(e, e) - start_costs.at(id)).pow(2).mean();
+        if (o.frame_weight > 0) {
+          // A strided step's frames are compared with the start costs of the same frames.
+          const torch::Tensor* kept = frames.index(id);
+          const torch::Tensor& start = start_costs.at(id);
+          const torch::Tensor target = kept ? start.index_select(0, *kept).index_select(1, *kept) : start;
+          frame = frame + (cosine_cost(e, e) - target).pow(2).mean();
+        }
         if (o.time_weight > 0) time_term = time_term + time_contrastive_loss(e, o.time_window, o.time_temperature);
       }
       const double n = static_cast<double>(ids.size());
@@ -567,8 +580,9 @@ RaplModel train_rapl(const DatasetFeatures& f, const std::vector<prefs::Triplet>
   // shuffles are those of stride 1. (Seeded by a constant mix of the seed rather than
   // rng.fork(): the variant's measured figures of 2026-12-21 came from this stream.)
   Rng frame_rng(o.seed ^ 0x5DEECE66DULL);
-  std::map<std::string, torch::Tensor> kept;  // a strided step's frames of each episode
-  const Frames kept_frames{[&kept](const std::string& id) -> const torch::Tensor& { return kept.at(id); }, &f};
+  std::map<std::string, torch::Tensor> kept, kept_index;  // a strided step's frames of each episode, and their indices
+  const Frames kept_frames{[&kept](const std::string& id) -> const torch::Tensor& { return kept.at(id); }, &f,
+                           [&kept_index](const std::string& id) { return &kept_index.at(id); }};
   cli::Progress bar("train rapl", static_cast<std::size_t>(o.epochs), "epochs");
   for (int epoch = 0; epoch < o.epochs; ++epoch) {
     for (std::size_t i = train.size(); i > 1; --i) std::swap(train[i - 1], train[rng.below(i)]);
@@ -580,8 +594,13 @@ RaplModel train_rapl(const DatasetFeatures& f, const std::vector<prefs::Triplet>
       torch::Tensor loss;
       if (o.frame_stride > 1) {
         kept.clear();
-        for (const auto& id : prefs::distinct_episodes(batch))
-          kept.emplace(id, strided(f.at(id).features, o.frame_stride, frame_rng));
+        kept_index.clear();
+        for (const auto& id : prefs::distinct_episodes(batch)) {
+          const torch::Tensor& x = f.at(id).features;
+          const torch::Tensor index = strided_index(x.size(0), o.frame_stride, frame_rng);
+          kept.emplace(id, x.index_select(0, index));
+          kept_index.emplace(id, index);
+        }
         std::vector<torch::Tensor> demo_kept;
         if (o.demo_weight > 0)
           for (const auto& d : demo_features) demo_kept.push_back(strided(d, o.frame_stride, frame_rng));

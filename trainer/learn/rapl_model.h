@@ -101,10 +101,12 @@ struct RaplTrainOptions {
   /// drawn per episode and step (1: every frame). The OT distances of a step then approximate
   /// the full videos' with a k-times shorter sequence, which cuts the last-stage variant's
   /// forward and backward passes k times and the OT k² times. Validation, the checkpoint choice
-  /// and the model's reward use every frame. Refused above 1 with the frame and time-contrastive
-  /// terms (their targets are per frame). 0, the default: 1 for the head alone and with those
-  /// terms, kLastStageFrameStride for the last-stage variant (docs/reward-learning.md: validation
-  /// loss equal on average, held-out ρ -0.021 to +0.011 per row, 3.4 times faster).
+  /// and the model's reward use every frame; the frame term compares a step's frames with the
+  /// start costs of the same frames. Refused above 1 with the time-contrastive term (its window
+  /// counts frames). 0, the default: 1 for the head alone and with the time-contrastive term,
+  /// kLastStageFrameStride for the last-stage variant (docs/reward-learning.md: validation
+  /// loss equal on average, held-out ρ -0.021 to +0.011 per row, 3.4 times faster; with the
+  /// frame term ρ as on every frame, 2026-12-22).
   int frame_stride = 0;
   /// Stop when the validation loss has not improved for this many epochs (0: run every epoch).
   /// The model is the best epoch's either way. -1, the default: 0 for the head alone,
@@ -120,7 +122,7 @@ inline constexpr int kLastStagePatience = 10;
 
 /// `options` with frame_stride and patience resolved for the head alone (last_stage false) or
 /// the last-stage variant: what train_rapl trains with. @throws std::invalid_argument for a
-/// frame stride below 0, patience below -1, or a frame stride above 1 with the frame or
+/// frame stride below 0, patience below -1, or a frame stride above 1 with the
 /// time-contrastive term.
 RaplTrainOptions resolved(const RaplTrainOptions& options, bool last_stage);
 

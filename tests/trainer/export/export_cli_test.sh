@@ -50,8 +50,8 @@ expect_fail "zero threads" "--threads: Value 0 not in range 1 to 256" \
 expect_fail "negative time-contrastive weight" "time-contrastive weight must be finite and >= 0" \
   "$RAPL" train rapl -q --data "$D" --prefs "$WORK/p.jsonl" --backbone "$BACKBONE" --demo-weight 0 --time-weight -1 --out "$WORK/no.pt"
 [ ! -e "$WORK/no.pt" ] && pass "refused time-contrastive training wrote no model" || fail "refused training wrote $WORK/no.pt"
-expect_fail "a frame stride with the frame term" "a frame stride above 1 cannot be combined with the frame or time-contrastive term" \
-  "$RAPL" train rapl -q --data "$D" --prefs "$WORK/p.jsonl" --backbone "$BACKBONE" --demos "$E" --frame-stride 2 --frame-weight 1 --out "$WORK/no.pt"
+expect_fail "a frame stride with the time-contrastive term" "a frame stride above 1 cannot be combined with the time-contrastive term" \
+  "$RAPL" train rapl -q --data "$D" --prefs "$WORK/p.jsonl" --backbone "$BACKBONE" --demos "$E" --frame-stride 2 --time-weight 1 --out "$WORK/no.pt"
 expect_fail "patience below -1" "--patience: Value -2 not in range -1 to 100000" \
   "$RAPL" train rapl -q --data "$D" --prefs "$WORK/p.jsonl" --backbone "$BACKBONE" --demos "$E" --patience -2 --out "$WORK/no.pt"
 [ ! -e "$WORK/no.pt" ] && pass "refused schedules wrote no model" || fail "refused training wrote $WORK/no.pt"

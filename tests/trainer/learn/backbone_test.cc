@@ -393,8 +393,8 @@ TEST(RaplLastStage, WithDemosAndAFrozenStageItIsStillTheHeadOnlyModel) {
   LastStageProblem p(true);
   p.options.last_stage_learning_rate = 0;
   p.options.demo_weight = 1;
-  p.options.frame_weight = 0.5;  // with it the variant trains on every frame by default; made explicit:
-  p.options.frame_stride = 1;
+  p.options.frame_weight = 0.5;
+  p.options.frame_stride = 1;  // every frame, as the head alone trains, so the two compare
   p.options.patience = 0;
   std::vector<torch::Tensor> demos_pooled, demos_maps;
   for (const char* id : {"ep-0006", "ep-0007"}) {

@@ -446,6 +446,21 @@ TEST(RaplTrain, FrameStrideOnDoubledFramesTrainsTheFullVideosModel) {
     EXPECT_NEAR(full_h.train_loss[i], strided_h.train_loss[i], 1e-5) << "epoch " << i;
     EXPECT_NEAR(full_h.val_loss[i], strided_h.val_loss[i], 1e-5) << "epoch " << i;
   }
+  // With the frame term too: a strided step compares its frames' costs with the start costs of
+  // the same frames (a target of the full video's size would not even fit the kept frames).
+  o.frame_weight = 1;
+  o.frame_stride = 1;
+  const RaplModel full_framed = train_rapl(f, ts, o, &full_h, demos);
+  o.frame_stride = 2;
+  const RaplModel strided_framed = train_rapl(f, ts, o, &strided_h, demos);
+  EXPECT_FALSE(torch::allclose(full.weight, full_framed.weight, 1e-4, 1e-5)) << "the frame term must change the model";
+  EXPECT_TRUE(torch::allclose(full_framed.weight, strided_framed.weight, 1e-4, 1e-5))
+      << "max difference " << (full_framed.weight - strided_framed.weight).abs().max().item<double>();
+  for (std::size_t i = 0; i < full_h.val_loss.size(); ++i) {
+    EXPECT_NEAR(full_h.train_loss[i], strided_h.train_loss[i], 1e-5) << "epoch " << i << ", frame term";
+    EXPECT_NEAR(full_h.val_loss[i], strided_h.val_loss[i], 1e-5) << "epoch " << i << ", frame term";
+  }
+  o.frame_weight = 0;
   // On videos whose frames all differ, the stride changes what a step sees, and with it the model;
   // a stride longer than a video leaves one frame of it per step and still trains.
   const DatasetFeatures g = synthetic(30, 31);
@@ -507,14 +522,18 @@ TEST(RaplTrain, DefaultScheduleIsEveryFrameForTheHeadAndStridedForTheLastStage) 
   EXPECT_EQ(stage.frame_stride, kLastStageFrameStride);
   EXPECT_EQ(stage.patience, kLastStagePatience);
   RaplTrainOptions o;
-  o.frame_weight = 1;  // a per-frame term: every frame, also for the variant
-  EXPECT_EQ(resolved(o, true).frame_stride, 1);
+  o.frame_weight = 1;  // the frame term compares a strided step's frames with their own start costs
+  EXPECT_EQ(resolved(o, true).frame_stride, kLastStageFrameStride);
+  EXPECT_EQ(resolved(o, false).frame_stride, 1);
   o.frame_weight = 0;
-  o.time_weight = 1;
+  o.time_weight = 1;  // the time-contrastive window counts frames: every frame, also for the variant
   EXPECT_EQ(resolved(o, true).frame_stride, 1);
-  o.frame_stride = 2;  // refused with a per-frame term
+  o.frame_stride = 2;  // refused with the time-contrastive term, whose window counts frames
   EXPECT_THROW(resolved(o, false), std::invalid_argument);
-  o.time_weight = 0;  // explicit values are kept
+  o.time_weight = 0;
+  o.frame_weight = 1;  // the frame term compares the kept frames with their own start costs
+  EXPECT_EQ(resolved(o, true).frame_stride, 2);
+  o.frame_weight = 0;  // explicit values are kept
   o.patience = 0;
   EXPECT_EQ(resolved(o, true).frame_stride, 2);
   EXPECT_EQ(resolved(o, true).patience, 0);
