@@ -194,8 +194,9 @@ void add_learn_commands(CLI::App& app, int* /*status*/) {
                   h.val_return_accuracy[h.best_epoch]);
     const learn::RaplTrainOptions used = learn::resolved(t->options, t->last_stage);
     if (used.frame_stride > 1 || used.patience > 0)
-      std::printf("schedule: training steps on one frame in %d; %d of %d epochs ran (patience %d, 0: off)\n",
-                  used.frame_stride, h.epochs_run, used.epochs, used.patience);
+      std::printf("schedule: training steps on %s; %d of %d epochs ran (patience %d, 0: off)\n",
+                  used.frame_stride > 1 ? ("one frame in " + std::to_string(used.frame_stride)).c_str() : "every frame",
+                  h.epochs_run, used.epochs, used.patience);
     report::Series tr{"training loss", {}, h.train_loss, {}}, va{"validation loss", {}, h.val_loss, {}};
     for (std::size_t i = 0; i < h.train_loss.size(); ++i) {
       tr.x.push_back(static_cast<double>(i + 1));

@@ -556,8 +556,8 @@ TEST(RaplTrain, BadInputIsRefused) {
                std::runtime_error);
   o.embedding_dim = 99;
   EXPECT_THROW(train_rapl(f, triplets(f, 5, false, 1), o, nullptr), std::invalid_argument);
-  // Each of these alone is refused: a frame stride below 0 (0 is the default), a stride with a
-  // per-frame term, patience below -1 (-1 is the default).
+  // Each of these alone is refused: a frame stride below 0 (0 is the default), a stride with the
+  // time-contrastive term (its window counts frames), patience below -1 (-1 is the default).
   const auto refused = [&](void (*change)(RaplTrainOptions&)) {
     RaplTrainOptions bad_options = o;
     bad_options.embedding_dim = 4;
@@ -565,7 +565,6 @@ TEST(RaplTrain, BadInputIsRefused) {
     EXPECT_THROW(train_rapl(f, triplets(f, 5, false, 1), bad_options, nullptr), std::invalid_argument);
   };
   refused([](RaplTrainOptions& x) { x.frame_stride = -1; });
-  refused([](RaplTrainOptions& x) { x.frame_stride = 2, x.frame_weight = 1; });
   refused([](RaplTrainOptions& x) { x.frame_stride = 2, x.time_weight = 1; });
   refused([](RaplTrainOptions& x) { x.patience = -2; });
   refused([](RaplTrainOptions& x) { x.epochs = 0; });
