@@ -166,12 +166,9 @@ FloatGraph to_float_graph(learn::Backbone& backbone, std::uint32_t input_h, std:
   }
   const std::string topology = backbone.topology();
   const std::vector<std::string> known = learn::backbone_topologies();
-  if (std::find(known.begin(), known.end(), topology) == known.end()) {
-    std::string list;
-    for (const auto& t : known) list += t + ", ";
-    throw std::invalid_argument("to_float_graph: unknown backbone topology '" + topology + "' (known: " + list +
-                                "graph backbones)");
-  }
+  if (std::find(known.begin(), known.end(), topology) == known.end())
+    throw std::invalid_argument("to_float_graph: unknown backbone topology '" + topology + "' (known: " +
+                                learn::backbone_topology_list() + ", graph backbones)");
   return Builder(backbone).build(input_h ? input_h : kDefaultInputSize, input_w ? input_w : kDefaultInputSize);
 }
 

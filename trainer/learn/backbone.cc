@@ -128,6 +128,12 @@ std::string Backbone::last_stage_prefix() const { no_last_stage(*this); }
 
 std::vector<std::string> backbone_topologies() { return {"small-resnet", "small-resnet-grid2", "resnet18"}; }
 
+std::string backbone_topology_list() {
+  std::string list;
+  for (const auto& t : backbone_topologies()) list += (list.empty() ? "" : ", ") + t;
+  return list;
+}
+
 std::shared_ptr<Backbone> make_backbone(const std::string& topology, std::uint64_t seed) {
   torch::manual_seed(static_cast<std::int64_t>(seed & 0x7FFFFFFFFFFFFFFFULL));
   std::shared_ptr<Backbone> b;
@@ -138,9 +144,7 @@ std::shared_ptr<Backbone> make_backbone(const std::string& topology, std::uint64
     b = std::make_shared<ResNet>(topology, 7, 64, std::vector<int>{64, 128, 256, 512},
                                  std::vector<int>{2, 2, 2, 2});
   } else {
-    std::string valid;
-    for (const auto& t : backbone_topologies()) valid += (valid.empty() ? "" : ", ") + t;
-    throw std::invalid_argument("unknown backbone '" + topology + "' (valid: " + valid + ")");
+    throw std::invalid_argument("unknown backbone '" + topology + "' (valid: " + backbone_topology_list() + ")");
   }
   init_weights(*b);
   return b;

@@ -52,6 +52,8 @@ class Backbone : public torch::nn::Module {
 /// valid topology names.
 std::shared_ptr<Backbone> make_backbone(const std::string& topology, std::uint64_t seed);
 std::vector<std::string> backbone_topologies();
+/// The same names as one string, "a, b, c", for messages that list the valid ones.
+std::string backbone_topology_list();
 
 /// Saves topology and weights (parameters and BatchNorm buffers) to a file (atomically).
 void save_backbone(Backbone& backbone, const std::filesystem::path& file);
