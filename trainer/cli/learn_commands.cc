@@ -5,6 +5,7 @@
 #include <string>
 
 #include "trainer/cli/commands.h"
+#include "trainer/data/dataset.h"
 #include "trainer/graph/graph_backbone.h"
 #include "trainer/learn/experiment.h"
 #include "trainer/learn/features.h"
@@ -181,7 +182,10 @@ void add_learn_commands(CLI::App& app, int* /*status*/) {
     prefs::check_against(triplets, features.manifest, t->prefs);
     learn::RaplTrainHistory h;
     std::vector<torch::Tensor> demo_features;
-    if (!t->demos.empty()) demo_features = learn::dataset_features(t->demos, *backbone, !t->quiet, t->last_stage).tensors();
+    if (!t->demos.empty()) {
+      learn::check_frame_size(data::read_manifest(t->demos), t->demos, features.manifest, t->data.string());
+      demo_features = learn::dataset_features(t->demos, *backbone, !t->quiet, t->last_stage).tensors();
+    }
     learn::RaplModel model = learn::train_rapl(features, triplets, t->options, &h, demo_features, backbone.get());
     model.backbone_file = t->backbone.string();
     learn::save_model(model, t->out);

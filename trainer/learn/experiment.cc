@@ -8,6 +8,7 @@
 
 #include "shared/random/rng.h"
 #include "shared/stats/summary.h"
+#include "trainer/data/dataset.h"
 #include "trainer/io/atomic_file.h"
 #include "trainer/report/plot.h"
 
@@ -143,9 +144,15 @@ ExperimentResult run_experiment(const ExperimentOptions& o) {
   // A schedule train_rapl would refuse is refused before any feature is computed.
   (void)resolved(o.rapl, o.last_stage);
   auto backbone = load_backbone(o.backbone);
-  const DatasetFeatures train = dataset_features(o.data, *backbone, o.progress);
   const fs::path eval_dir = o.eval_data.empty() ? o.data : o.eval_data;
   const fs::path eval_demo_dir = o.eval_demos.empty() ? o.demos : o.eval_demos;
+  {
+    // The models are trained on the training dataset's frames: every other dataset has its size.
+    const data::Manifest reference = data::read_manifest(o.data);
+    for (const fs::path& d : {eval_dir, eval_demo_dir, o.demos})
+      check_frame_size(data::read_manifest(d), d, reference, o.data.string());
+  }
+  const DatasetFeatures train = dataset_features(o.data, *backbone, o.progress);
   const DatasetFeatures eval = o.eval_data.empty() ? train : dataset_features(eval_dir, *backbone, o.progress);
   const DatasetFeatures demos = dataset_features(eval_demo_dir, *backbone, o.progress);
   const auto all_triplets = prefs::read_preferences(o.prefs);

@@ -306,6 +306,7 @@ void save_model(const RaplModel& m, const std::filesystem::path& file) {
   a.write("weight", m.weight.detach());
   a.write("bias", m.bias.detach());
   if (m.demo_mean.defined()) a.write("demo_mean", m.demo_mean);
+  if (m.frame_width > 0) a.write("rapl.model.frame_size", torch::tensor({m.frame_width, m.frame_height}));
   if (m.last_stage) {
     a.write("rapl.model.map_shape", torch::tensor(m.map_shape));
     for (const auto& [name, t] : last_stage_tensors(*m.last_stage)) a.write("last_stage." + name, t.detach());
@@ -344,6 +345,13 @@ RaplModel load_model(const std::filesystem::path& file) {
       (m.demo_mean.dim() != 1 || m.demo_mean.size(0) != m.mean.size(0) || !torch::isfinite(m.demo_mean).all().item<bool>()))
     throw std::runtime_error(file.string() + ": tensor 'demo_mean' must hold " + std::to_string(m.mean.size(0)) +
                              " finite values");
+  torch::Tensor frame_size;
+  if (a.try_read("rapl.model.frame_size", frame_size)) {  // optional: older files have none
+    if (frame_size.numel() != 2 || (frame_size < 1).any().item<bool>())
+      throw std::runtime_error(file.string() + ": bad frame size (two positive pixel counts expected)");
+    m.frame_width = static_cast<int>(frame_size[0].item<long>());
+    m.frame_height = static_cast<int>(frame_size[1].item<long>());
+  }
   torch::Tensor map_shape;
   if (a.try_read("rapl.model.map_shape", map_shape)) {  // the last-stage variant
     if (map_shape.numel() != 3 || (map_shape < 1).any().item<bool>())
@@ -371,7 +379,15 @@ RaplModel load_model(const std::filesystem::path& file) {
   return m;
 }
 
+namespace {
+std::string frame_size_text(int w, int h) { return std::to_string(w) + "x" + std::to_string(h); }
+}  // namespace
+
 void check_backbone(const RaplModel& m, const DatasetFeatures& f) {
+  if (m.frame_width > 0 && (m.frame_width != f.manifest.width || m.frame_height != f.manifest.height))
+    throw std::runtime_error("the model was trained on " + frame_size_text(m.frame_width, m.frame_height) +
+                             " frames but these videos are " + frame_size_text(f.manifest.width, f.manifest.height) +
+                             "; record them at " + frame_size_text(m.frame_width, m.frame_height));
   if (static_cast<bool>(m.last_stage) != f.last_stage_input)
     throw std::runtime_error(m.last_stage ? "the model trains the backbone's last stage (rapl-last-stage) and needs the "
                                             "last stage's input maps, not pooled features"
@@ -388,8 +404,20 @@ void check_backbone(const RaplModel& m, const DatasetFeatures& f) {
 DatasetFeatures model_features(const RaplModel& m, const std::filesystem::path& dataset, Backbone& backbone,
                                bool progress) {
   DatasetFeatures f = dataset_features(dataset, backbone, progress, m.last_stage != nullptr);
-  check_backbone(m, f);
+  try {
+    check_backbone(m, f);
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error(dataset.string() + ": " + e.what());
+  }
   return f;
+}
+
+void check_frame_size(const data::Manifest& m, const std::filesystem::path& dataset, const data::Manifest& reference,
+                      const std::string& reference_name) {
+  if (m.width != reference.width || m.height != reference.height)
+    throw std::runtime_error(dataset.string() + ": its videos are " + frame_size_text(m.width, m.height) + " but " +
+                             reference_name + "'s are " + frame_size_text(reference.width, reference.height) +
+                             "; every dataset a model sees needs one frame size");
 }
 
 RaplModel pretrained_ot_model(const DatasetFeatures& f, const TorchOtParams& ot) {
@@ -398,6 +426,8 @@ RaplModel pretrained_ot_model(const DatasetFeatures& f, const TorchOtParams& ot)
   m.method = "pretrained-ot";
   m.backbone_topology = f.topology;
   m.backbone_digest = f.digest;
+  m.frame_width = f.manifest.width;
+  m.frame_height = f.manifest.height;
   m.ot = ot;
   std::vector<std::string> ids;
   for (const auto& e : f.manifest.episodes)
@@ -472,6 +502,8 @@ RaplModel train_rapl(const DatasetFeatures& f, const std::vector<prefs::Triplet>
 
   m.backbone_topology = f.topology;
   m.backbone_digest = f.digest;
+  m.frame_width = f.manifest.width;
+  m.frame_height = f.manifest.height;
   // The loss's OT may be sharper than the reward's (loss_epsilon); the model keeps the reward's.
   m.ot = {o.loss_epsilon > 0 ? o.loss_epsilon : o.epsilon, o.ot_iterations, 1e-6};
   // Standardise with the frames of the episodes the training triplets show.
@@ -611,7 +643,8 @@ RaplModel train_rapl(const DatasetFeatures& f, const std::vector<prefs::Triplet>
       const double value = loss.item<double>();
       if (!std::isfinite(value))
         throw std::runtime_error("training diverged: loss is " + std::to_string(value) + " at epoch " +
-                                 std::to_string(epoch) + ", step " + std::to_string(steps));
+                                 std::to_string(epoch + 1) + ", step " + std::to_string(steps + 1) +
+                                 " (counted from 1); try a lower learning rate");
       loss = loss + o.anchor_weight * anchor_term();
       opt.zero_grad();
       loss.backward();
@@ -624,7 +657,7 @@ RaplModel train_rapl(const DatasetFeatures& f, const std::vector<prefs::Triplet>
     const double val_loss = objective(val, every_frame, demos, &vc, &vf, &val_scores).item<double>();
     if (!std::isfinite(val_loss))
       throw std::runtime_error("training diverged: validation loss is " + std::to_string(val_loss) + " at epoch " +
-                               std::to_string(epoch) + ", after its last step");
+                               std::to_string(epoch + 1) + " (counted from 1), after its last step; try a lower learning rate");
     h.train_loss.push_back(sum / static_cast<double>(steps));
     h.val_loss.push_back(val_loss);
     h.val_accuracy.push_back((vc < vf).to(torch::kDouble).mean().item<double>());
@@ -690,6 +723,12 @@ double return_triplet_accuracy(const RaplModel& m, const DatasetFeatures& f, con
   if (demos.empty()) throw std::invalid_argument("return_triplet_accuracy: no demos");
   torch::NoGradGuard no_grad;
   return return_accuracy(m, f, stack(demos), ts);
+}
+
+torch::Tensor preference_loss(const RaplModel& m, const DatasetFeatures& f, const std::vector<prefs::Triplet>& ts) {
+  check_ids(f, ts);
+  const auto [dc, df] = distances(m, all_frames(f), ts);
+  return bt_loss(dc, df);
 }
 
 double triplet_accuracy(const RaplModel& m, const DatasetFeatures& f, const std::vector<prefs::Triplet>& ts) {

@@ -36,6 +36,9 @@ struct RaplModel {
   /// trained against, over all their frames; undefined for a model trained without demos.
   /// recentred_on() uses it to follow the reward's demos to another embodiment.
   torch::Tensor demo_mean;
+  /// The frame size (pixels) of the videos the model was trained on; 0 x 0 in files written
+  /// before it was recorded (then only a last-stage model's map shape is checked).
+  int frame_width = 0, frame_height = 0;
 
   int feature_dim() const { return static_cast<int>(mean.size(0)); }
   int embedding_dim() const { return static_cast<int>(weight.size(0)); }
@@ -50,10 +53,16 @@ struct RaplModel {
 void save_model(const RaplModel& model, const std::filesystem::path& file);
 /// @throws std::runtime_error naming the file.
 RaplModel load_model(const std::filesystem::path& file);
-/// @throws std::runtime_error when features come from another backbone than the model's.
+/// @throws std::runtime_error when features come from another backbone than the model's, or
+/// from videos of another frame size than the model was trained on.
 void check_backbone(const RaplModel& model, const DatasetFeatures& features);
+/// @throws std::runtime_error naming `dataset` when its videos' frame size differs from the
+/// frame size of `reference`'s videos (`reference_name`: what to call that dataset). Checked on the
+/// manifests, before any feature is computed.
+void check_frame_size(const data::Manifest& manifest, const std::filesystem::path& dataset,
+                      const data::Manifest& reference, const std::string& reference_name);
 /// A dataset's features as the model takes them (pooled, or the last stage's input maps for
-/// rapl-last-stage), checked with check_backbone.
+/// rapl-last-stage), checked with check_backbone (its errors name the dataset).
 DatasetFeatures model_features(const RaplModel& model, const std::filesystem::path& dataset, Backbone& backbone,
                                bool progress = false);
 
@@ -191,6 +200,11 @@ RaplModel pretrained_ot_model(const DatasetFeatures& features, const TorchOtPara
 
 /// @throws std::runtime_error naming the first episode and frame with a NaN or inf feature.
 void check_finite(const DatasetFeatures& features);
+
+/// The paper's Bradley-Terry term of the training loss, the mean over `triplets` of
+/// -log(e^-d_c / (e^-d_c + e^-d_f)) with d the OT distances to the anchor (differentiable).
+torch::Tensor preference_loss(const RaplModel& model, const DatasetFeatures& features,
+                              const std::vector<prefs::Triplet>& triplets);
 
 /// Fraction of triplets whose closer video is nearer to the anchor than the farther one.
 double triplet_accuracy(const RaplModel& model, const DatasetFeatures& features,

@@ -68,12 +68,14 @@ RlhfModel train_rlhf(const DatasetFeatures& f, const std::vector<prefs::Triplet>
   cli::Progress bar("train rlhf", static_cast<std::size_t>(o.epochs), "epochs");
   for (int epoch = 0; epoch < o.epochs; ++epoch) {
     for (std::size_t i = train.size(); i > 1; --i) std::swap(train[i - 1], train[rng.below(i)]);
-    for (std::size_t s = 0; s < train.size(); s += static_cast<std::size_t>(o.batch)) {
+    for (std::size_t s = 0, step = 1; s < train.size(); s += static_cast<std::size_t>(o.batch), ++step) {
       const std::vector<prefs::Triplet> batch(train.begin() + static_cast<long>(s),
                                               train.begin() + static_cast<long>(std::min(train.size(), s + o.batch)));
       const torch::Tensor loss = pair_loss(m, f, batch);
       if (!std::isfinite(loss.item<double>()))
-        throw std::runtime_error("RLHF training diverged at epoch " + std::to_string(epoch));
+        throw std::runtime_error("RLHF training diverged: loss is " + std::to_string(loss.item<double>()) +
+                                 " at epoch " + std::to_string(epoch + 1) + ", step " + std::to_string(step) +
+                                 " (counted from 1)");
       opt.zero_grad();
       loss.backward();
       opt.step();

@@ -89,6 +89,24 @@ awk -v c="${cos:-0}" 'BEGIN { exit !(c > 0.95) }' && pass "embedding cosine $cos
 awk -v r="${rho:-0}" 'BEGIN { exit !(r > 0.9) }' && pass "reward Spearman $rho > 0.9" || fail "reward Spearman '$rho'"
 expect_fail "check with a truncated artifact" "truncated" "$RUNTIME" check --artifact "$WORK/truncated.rapl" --expected "$WORK/expected.json"
 
+# Videos of another frame size: pooled features have the same size at any resolution, so the
+# model records its training videos' frame size and every command refuses others, naming them.
+E96=$WORK/experts-96
+expect_ok "record 96x96 experts" "$RAPL" sim record -q --task avoid --episodes 3 --expert --length 20 --seed 6 \
+  --image-size 96 --out "$E96"
+expect_fail "reward against 96x96 demos" "experts-96: the model was trained on 112x112 frames but these videos are 96x96" \
+  "$RAPL" reward --model "$M" --demos "$E96" --video "$V"
+expect_fail "train on 112x112 videos against 96x96 demos" "experts-96: its videos are 96x96 but .*avoid's are 112x112" \
+  "$RAPL" train rapl -q --data "$D" --prefs "$WORK/p.jsonl" --backbone "$BACKBONE" --demos "$E96" --out "$WORK/no.pt"
+[ ! -e "$WORK/no.pt" ] && pass "refused training wrote no model" || fail "refused training wrote $WORK/no.pt"
+expect_fail "eval against 96x96 demos" "experts-96: its videos are 96x96 but .*avoid's are 112x112" \
+  "$RAPL" eval -q --data "$D" --demos "$E" --eval-demos "$E96" --prefs "$WORK/p.jsonl" --backbone "$BACKBONE" \
+  --triplets 10 --seeds 1 --out "$WORK/no-report"
+[ ! -e "$WORK/no-report" ] && pass "refused eval wrote no report" || fail "refused eval wrote $WORK/no-report"
+expect_fail "export against 96x96 demos and calibration frames" "experts-96: the model was trained on 112x112 frames" \
+  "$RAPL" export -q --model "$M" --demos "$E96" --calib-data "$E96" --out "$A"
+cmp -s "$A" "$WORK/before.rapl" && pass "artifact untouched by the refused export" || fail "artifact changed"
+
 # Re-centring on another embodiment's demos (--recentre): a no-op for the training demos; for
 # the gripper's demos it changes the reward, and the exported artifact follows the trainer.
 EG=$WORK/experts-gripper DG=$WORK/avoid-gripper

@@ -4,11 +4,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <regex>
 #include <utility>
 
 #include "shared/random/rng.h"
 #include "tests/support/temp_dir.h"
 #include "trainer/learn/rapl_model.h"
+#include "trainer/learn/rlhf.h"
 
 namespace rapl::learn {
 namespace {
@@ -244,12 +247,14 @@ TEST(RaplTrain, LossOfAHandComputedTriplet) {
   const double dc = (1 - std::sqrt(0.5)) / 2, dx = 1.0;
   EXPECT_NEAR(triplet_accuracy(m, f, {{"a", "c", "x", "", "", ""}}), 1.0, 0);
   EXPECT_NEAR(triplet_accuracy(m, f, {{"a", "x", "c", "", "", ""}}), 0.0, 0);
-  // The training loss is -log(e^-dc / (e^-dc + e^-dx)) = log(1 + e^(dc - dx)).
-  const double expected = std::log1p(std::exp(dc - dx));
-  const auto r1 = entropic_ot(m.embed(f.at("a").features).unsqueeze(0), m.embed(f.at("c").features).unsqueeze(0), m.ot);
-  const auto r2 = entropic_ot(m.embed(f.at("a").features).unsqueeze(0), m.embed(f.at("x").features).unsqueeze(0), m.ot);
-  const double loss = std::log1p(std::exp(r1.total_cost.item<double>() - r2.total_cost.item<double>()));
-  EXPECT_NEAR(loss, expected, 1e-3);
+  // The training loss is -log(e^-dc / (e^-dc + e^-dx)) = log(1 + e^(dc - dx)), and the mean
+  // over a batch: with the triplet reversed as well, (log(1 + e^(dc - dx)) + log(1 + e^(dx - dc))) / 2.
+  const double right = std::log1p(std::exp(dc - dx)), wrong = std::log1p(std::exp(dx - dc));
+  EXPECT_NEAR(preference_loss(m, f, {{"a", "c", "x", "", "", ""}}).item<double>(), right, 1e-3);
+  EXPECT_NEAR(preference_loss(m, f, {{"a", "x", "c", "", "", ""}}).item<double>(), wrong, 1e-3);
+  EXPECT_NEAR(preference_loss(m, f, {{"a", "c", "x", "", "", ""}, {"a", "x", "c", "", "", ""}}).item<double>(),
+              (right + wrong) / 2, 1e-3);
+  EXPECT_THROW(preference_loss(m, f, {{"a", "c", "nope", "", "", ""}}), std::runtime_error);
 }
 
 TEST(RaplTrain, DemoAnchoredLossOfHandComputedTriplet) {
@@ -584,12 +589,67 @@ TEST(RaplTrain, BadInputIsRefused) {
   // names the epoch and step.
   o.learning_rate = 1e30;
   o.anchor_weight = 1e30;
-  try {
+  try {  // 48 training triplets: 5 steps in the first epoch
+    const DatasetFeatures g = synthetic(20, 9);
+    train_rapl(g, triplets(g, 60, false, 2), o, nullptr);
+    FAIL() << "expected divergence to be reported";
+  } catch (const std::runtime_error& e) {
+    EXPECT_TRUE(std::regex_search(std::string(e.what()),
+                                  std::regex("^training diverged: loss is (-?nan|-?inf) at epoch 1, step [2-5] \\(counted from 1\\)")))
+        << e.what();
+  }
+  try {  // 16 training triplets, 2 steps: the second step's update makes the validation loss diverge
     train_rapl(synthetic(10, 9), triplets(f, 20, false, 2), o, nullptr);
     FAIL() << "expected divergence to be reported";
   } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("training diverged"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("at epoch"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("training diverged: validation loss is nan at epoch 1 (counted from 1)"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+// The RLHF baseline on the same synthetic problem: its summed per-frame rewards order held-out
+// episodes by their quality; bad input is refused as RAPL's is.
+TEST(Rlhf, OrdersHeldOutEpisodesAndIsDeterministicPerSeed) {
+  const DatasetFeatures f = synthetic(80, 1);
+  RlhfTrainOptions o;
+  o.epochs = 60;
+  o.progress = false;
+  o.seed = 4;
+  const RlhfModel m = train_rlhf(f, triplets(f, 150, false, 2), o);
+  std::vector<std::pair<double, double>> returns;  // (GT return, summed reward) of held-out episodes
+  for (const auto& e : f.manifest.episodes)
+    if (e.split == "heldout") returns.push_back({e.gt_return, m.reward(f.at(e.id).features).sum().item<double>()});
+  int right = 0, pairs = 0;
+  for (std::size_t i = 0; i < returns.size(); ++i)
+    for (std::size_t j = i + 1; j < returns.size(); ++j, ++pairs)
+      right += (returns[i].first - returns[j].first) * (returns[i].second - returns[j].second) > 0;
+  EXPECT_GT(static_cast<double>(right) / pairs, 0.9) << right << " of " << pairs;
+  const torch::Tensor r = m.reward(f.at("ep-1003").features);
+  EXPECT_TRUE((r > 0).all().item<bool>() && (r < 1).all().item<bool>());  // a sigmoid readout
+  EXPECT_TRUE(torch::equal(train_rlhf(f, triplets(f, 150, false, 2), o).weight, m.weight));
+}
+
+TEST(Rlhf, BadInputIsRefused) {
+  const DatasetFeatures f = synthetic(10, 9);
+  RlhfTrainOptions o;
+  o.progress = false;
+  o.epochs = 3;
+  EXPECT_THROW(train_rlhf(f, {{"ep-1000", "ep-1001", "ep-404", "", "", ""}, {"ep-1000", "ep-1001", "ep-1002", "", "", ""}}, o),
+               std::runtime_error);
+  EXPECT_THROW(train_rlhf(f, triplets(f, 1, false, 1), o), std::runtime_error);
+  DatasetFeatures bad = synthetic(10, 9);
+  bad.episodes[2].features[5][3] = std::nan("");
+  EXPECT_THROW(train_rlhf(bad, triplets(bad, 20, false, 2), o), std::runtime_error);
+  // An infinite learning rate makes the weights infinite after the first step, so the second
+  // step's loss is not finite: training stops and names the epoch and step.
+  o.learning_rate = std::numeric_limits<double>::infinity();
+  try {
+    train_rlhf(f, triplets(f, 20, false, 2), o);
+    FAIL() << "expected divergence to be reported";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("RLHF training diverged"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("at epoch 1, step 2 (counted from 1)"), std::string::npos) << e.what();
   }
 }
 
@@ -674,6 +734,42 @@ TEST(RaplModelFile, RoundTripAndBackboneCheck) {
   other.digest = 43;
   EXPECT_THROW(check_backbone(back, other), std::runtime_error);
   EXPECT_THROW(load_model(tmp / "none.pt"), std::runtime_error);
+}
+
+TEST(RaplModelFile, VideosOfAnotherFrameSizeAreRefused) {
+  // Pooled features have the same size at any resolution, so the model records the frame size
+  // of its training videos and refuses features of others.
+  TempDir tmp;
+  const DatasetFeatures f = synthetic(20, 3);
+  save_model(pretrained_ot_model(f, {0.2, 50, 1e-6}), tmp / "m.pt");
+  const RaplModel back = load_model(tmp / "m.pt");
+  EXPECT_EQ(back.frame_width, 112);
+  EXPECT_EQ(back.frame_height, 112);
+  check_backbone(back, f);
+  DatasetFeatures small = f;
+  small.manifest.width = small.manifest.height = 96;
+  try {
+    check_backbone(back, small);
+    FAIL() << "expected 96x96 videos to be refused";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("trained on 112x112 frames but these videos are 96x96"), std::string::npos)
+        << e.what();
+  }
+  // A file written before the frame size was recorded loads with none and is not checked for it.
+  RaplModel old = back;
+  old.frame_width = old.frame_height = 0;
+  save_model(old, tmp / "old.pt");
+  EXPECT_EQ(load_model(tmp / "old.pt").frame_width, 0);
+  check_backbone(load_model(tmp / "old.pt"), small);
+  // Two datasets of one model: the message names the odd one and both sizes.
+  check_frame_size(f.manifest, "data", f.manifest, "data");
+  try {
+    check_frame_size(small.manifest, "demos-96", f.manifest, "data-112");
+    FAIL() << "expected the frame sizes to differ";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("demos-96: its videos are 96x96 but data-112's are 112x112"), std::string::npos)
+        << e.what();
+  }
 }
 
 }  // namespace

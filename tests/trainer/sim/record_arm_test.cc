@@ -4,23 +4,15 @@
 
 #include <gtest/gtest.h>
 
-#include <fstream>
-#include <sstream>
-
+#include "tests/support/read_file.h"
 #include "tests/support/temp_dir.h"
 #include "trainer/data/dataset.h"
 
 namespace rapl::sim {
 namespace {
 namespace fs = std::filesystem;
+using testing_support::read_file;
 using testing_support::TempDir;
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 RecordOptions tiny(const fs::path& out, const std::string& robot) {
   RecordOptions o;
@@ -62,7 +54,7 @@ TEST(RecordArm, WritesAValidDeterministicDataset) {
   for (const auto& entry : fs::recursive_directory_iterator(tmp / "a")) {
     if (!entry.is_regular_file()) continue;
     const fs::path rel = fs::relative(entry.path(), tmp / "a");
-    EXPECT_EQ(slurp(entry.path()), slurp(tmp / "b" / rel)) << rel;
+    EXPECT_EQ(read_file(entry.path()), read_file(tmp / "b" / rel)) << rel;
   }
 }
 

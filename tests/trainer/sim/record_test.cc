@@ -3,23 +3,15 @@
 
 #include <gtest/gtest.h>
 
-#include <fstream>
-#include <sstream>
-
+#include "tests/support/read_file.h"
 #include "tests/support/temp_dir.h"
 #include "trainer/data/dataset.h"
 
 namespace rapl::sim {
 namespace {
 namespace fs = std::filesystem;
+using testing_support::read_file;
 using testing_support::TempDir;
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 RecordOptions small(const fs::path& out, std::uint64_t seed) {
   RecordOptions o;
@@ -42,7 +34,7 @@ TEST(Record, SameSeedGivesByteIdenticalDatasets) {
   for (const auto& entry : fs::recursive_directory_iterator(tmp / "a")) {
     if (!entry.is_regular_file()) continue;
     const fs::path rel = fs::relative(entry.path(), tmp / "a");
-    EXPECT_EQ(slurp(entry.path()), slurp(tmp / "b" / rel)) << rel;
+    EXPECT_EQ(read_file(entry.path()), read_file(tmp / "b" / rel)) << rel;
     ++files;
   }
   EXPECT_EQ(files, 1u + 2u * 6u);
@@ -52,7 +44,7 @@ TEST(Record, DifferentSeedsGiveDifferentData) {
   TempDir tmp;
   record(small(tmp / "a", 1));
   record(small(tmp / "b", 2));
-  EXPECT_NE(slurp(tmp / "a/manifest.json"), slurp(tmp / "b/manifest.json"));
+  EXPECT_NE(read_file(tmp / "a/manifest.json"), read_file(tmp / "b/manifest.json"));
 }
 
 TEST(Record, WritesAValidDatasetWithHeldOutEpisodes) {
