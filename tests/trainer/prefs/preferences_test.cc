@@ -176,8 +176,12 @@ TEST(PreferenceFile, ErrorsNameTheLine) {
   EXPECT_NE(error_of(p).find(":2: partial last line"), std::string::npos) << error_of(p);
   write_text(p, good + "{\"anchor\":\"a\",\"closer\":\"b\"}\n");
   EXPECT_NE(error_of(p).find(":2: needs string fields"), std::string::npos) << error_of(p);
-  write_text(p, good + "{\"anchor\":\"a\",\"closer\":\"a\",\"farther\":\"c\"}\n");
-  EXPECT_NE(error_of(p).find(":2: a triplet must name three different"), std::string::npos);
+  for (const char* self : {"{\"anchor\":\"a\",\"closer\":\"a\",\"farther\":\"c\"}\n",
+                           "{\"anchor\":\"a\",\"closer\":\"b\",\"farther\":\"b\"}\n",
+                           "{\"anchor\":\"c\",\"closer\":\"b\",\"farther\":\"c\"}\n"}) {
+    write_text(p, good + self);
+    EXPECT_NE(error_of(p).find(":2: a triplet must name three different"), std::string::npos) << self;
+  }
   write_text(p, good + "{\"anchor\":\"c\",\"closer\":\"a\",\"farther\":\"b\"}\n");
   EXPECT_NE(error_of(p).find(":2: duplicate of the triplet on line 1"), std::string::npos);
   write_text(p, "");
