@@ -230,11 +230,17 @@ torch::Tensor bt_loss(const torch::Tensor& d_closer, const torch::Tensor& d_fart
 }
 
 void check_ids(const DatasetFeatures& f, const std::vector<prefs::Triplet>& ts) {
-  for (std::size_t i = 0; i < ts.size(); ++i)
-    for (const auto* id : {&ts[i].anchor, &ts[i].closer, &ts[i].farther})
+  for (std::size_t i = 0; i < ts.size(); ++i) {
+    const prefs::Triplet& t = ts[i];
+    for (const auto* id : {&t.anchor, &t.closer, &t.farther})
       if (f.manifest.find(*id) == nullptr)
         throw std::runtime_error("triplet " + std::to_string(i + 1) + ": episode '" + *id +
                                  "' is not in the dataset");
+    // The file reader refuses these; triplets built in memory are checked here.
+    if (t.anchor == t.closer || t.anchor == t.farther || t.closer == t.farther)
+      throw std::runtime_error("triplet " + std::to_string(i + 1) + " (" + t.anchor + ", " + t.closer + ", " +
+                               t.farther + ") names an episode twice; a triplet needs three different videos");
+  }
   check_finite(f);
 }
 

@@ -559,6 +559,14 @@ TEST(RaplTrain, BadInputIsRefused) {
   o.embedding_dim = 4;
   EXPECT_THROW(train_rapl(f, {{"ep-1000", "ep-1001", "ep-404", "", "", ""}, {"ep-1000", "ep-1001", "ep-1002", "", "", ""}}, o, nullptr),
                std::runtime_error);
+  // Triplets built in memory that name a video twice (the file reader refuses them by line).
+  try {
+    train_rapl(f, {{"ep-1000", "ep-1001", "ep-1002", "", "", ""}, {"ep-1000", "ep-1001", "ep-1001", "", "", ""}}, o, nullptr);
+    FAIL() << "expected a self-referencing triplet to be refused";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("triplet 2 (ep-1000, ep-1001, ep-1001) names an episode twice"), std::string::npos)
+        << e.what();
+  }
   o.embedding_dim = 99;
   EXPECT_THROW(train_rapl(f, triplets(f, 5, false, 1), o, nullptr), std::invalid_argument);
   // Each of these alone is refused: a frame stride below 0 (0 is the default), a stride with the
