@@ -610,8 +610,9 @@ TEST(RaplTrain, BadInputIsRefused) {
     train_rapl(synthetic(10, 9), triplets(f, 20, false, 2), o, nullptr);
     FAIL() << "expected divergence to be reported";
   } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("training diverged: validation loss is nan at epoch 1 (counted from 1)"),
-              std::string::npos)
+    EXPECT_TRUE(std::regex_search(
+        std::string(e.what()),
+        std::regex("^training diverged: validation loss is (-?nan|-?inf) at epoch 1 \\(counted from 1\\), after its last step")))
         << e.what();
   }
 }
