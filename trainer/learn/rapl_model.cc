@@ -237,7 +237,7 @@ void check_ids(const DatasetFeatures& f, const std::vector<prefs::Triplet>& ts) 
         throw std::runtime_error("triplet " + std::to_string(i + 1) + ": episode '" + *id +
                                  "' is not in the dataset");
     // The file reader refuses these; triplets built in memory are checked here.
-    if (t.anchor == t.closer || t.anchor == t.farther || t.closer == t.farther)
+    if (!t.names_three_episodes())
       throw std::runtime_error("triplet " + std::to_string(i + 1) + " (" + t.anchor + ", " + t.closer + ", " +
                                t.farther + ") names an episode twice; a triplet needs three different videos");
   }

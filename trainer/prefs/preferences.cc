@@ -79,7 +79,7 @@ std::vector<Triplet> read_preferences(const fs::path& file) {
     t.source = j.value("source", "");
     t.labeler = j.value("labeler", "");
     t.time = j.value("time", "");
-    if (t.anchor == t.closer || t.anchor == t.farther || t.closer == t.farther)
+    if (!t.names_three_episodes())
       throw PreferenceError(where + ": a triplet must name three different episodes");
     const auto [it, fresh] = seen.emplace(key_of(t), line_no);
     if (!fresh)

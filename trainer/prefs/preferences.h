@@ -27,6 +27,10 @@ struct Triplet {
   std::string source = "simulated";  ///< simulated | human | synthetic
   std::string labeler;               ///< who ranked it, e.g. gt-rational, a user name
   std::string time;                  ///< ISO 8601 UTC
+
+  /// True when anchor, closer and farther are three different episodes (what every triplet
+  /// must be: the file reader and the trainer refuse others).
+  bool names_three_episodes() const { return anchor != closer && anchor != farther && closer != farther; }
 };
 
 /// Reads and validates a preference file: each line parses, has the fields, names three
