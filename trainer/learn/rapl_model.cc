@@ -229,20 +229,6 @@ torch::Tensor bt_loss(const torch::Tensor& d_closer, const torch::Tensor& d_fart
   return torch::nn::functional::softplus(d_closer - d_farther).mean();
 }
 
-void check_ids(const DatasetFeatures& f, const std::vector<prefs::Triplet>& ts) {
-  for (std::size_t i = 0; i < ts.size(); ++i) {
-    const prefs::Triplet& t = ts[i];
-    for (const auto* id : {&t.anchor, &t.closer, &t.farther})
-      if (f.manifest.find(*id) == nullptr)
-        throw std::runtime_error("triplet " + std::to_string(i + 1) + ": episode '" + *id +
-                                 "' is not in the dataset");
-    // The file reader refuses these; triplets built in memory are checked here.
-    if (!t.names_three_episodes())
-      throw std::runtime_error("triplet " + std::to_string(i + 1) + " (" + t.anchor + ", " + t.closer + ", " +
-                               t.farther + ") names an episode twice; a triplet needs three different videos");
-  }
-  check_finite(f);
-}
 
 // Standardisation statistics over every frame of the training episodes (of what the head sees).
 // Returns those frames standardised, in `ids` order (the rows the PCA start is fitted on).
@@ -284,6 +270,21 @@ void check_finite(const DatasetFeatures& f) {
       throw std::runtime_error("features of episode " + e.id + " frame " +
                                std::to_string(bad[0][0].item<long>()) + " are not finite (NaN or inf)");
   }
+}
+
+void check_triplets(const DatasetFeatures& f, const std::vector<prefs::Triplet>& ts) {
+  for (std::size_t i = 0; i < ts.size(); ++i) {
+    const prefs::Triplet& t = ts[i];
+    for (const auto* id : {&t.anchor, &t.closer, &t.farther})
+      if (f.manifest.find(*id) == nullptr)
+        throw std::runtime_error("triplet " + std::to_string(i + 1) + ": episode '" + *id +
+                                 "' is not in the dataset");
+    // The file reader refuses these; triplets built in memory are checked here.
+    if (!t.names_three_episodes())
+      throw std::runtime_error("triplet " + std::to_string(i + 1) + " (" + t.anchor + ", " + t.closer + ", " +
+                               t.farther + ") names an episode twice; a triplet needs three different videos");
+  }
+  check_finite(f);
 }
 
 torch::Tensor RaplModel::pooled(const torch::Tensor& x) const {
@@ -462,7 +463,7 @@ RaplModel train_rapl(const DatasetFeatures& f, const std::vector<prefs::Triplet>
                      const std::vector<torch::Tensor>& demo_features, Backbone* backbone) {
   const RaplTrainOptions o = resolved(options, f.last_stage_input);
   if (o.epochs < 1 || o.batch < 1) throw std::invalid_argument("need epochs >= 1 and a batch of >= 1 triplets");
-  check_ids(f, triplets);
+  check_triplets(f, triplets);
   if (f.last_stage_input && !backbone)
     throw std::invalid_argument("training the last stage needs the backbone the features came from");
   if (f.last_stage_input && (backbone->topology() != f.topology || weights_digest(*backbone) != f.digest))
@@ -718,27 +719,27 @@ RaplModel recentred_on(const RaplModel& m, const std::vector<torch::Tensor>& dem
 
 torch::Tensor demo_anchored_loss(const RaplModel& m, const DatasetFeatures& f, const std::vector<torch::Tensor>& demos,
                                  const std::vector<prefs::Triplet>& ts, bool on_distance) {
-  check_ids(f, ts);
+  check_triplets(f, ts);
   if (demos.empty()) throw std::invalid_argument("demo_anchored_loss: no demos");
   return demo_loss(m, all_frames(f), stack(demos), ts, on_distance);
 }
 
 double return_triplet_accuracy(const RaplModel& m, const DatasetFeatures& f, const std::vector<torch::Tensor>& demos,
                                const std::vector<prefs::Triplet>& ts) {
-  check_ids(f, ts);
+  check_triplets(f, ts);
   if (demos.empty()) throw std::invalid_argument("return_triplet_accuracy: no demos");
   torch::NoGradGuard no_grad;
   return return_accuracy(m, f, stack(demos), ts);
 }
 
 torch::Tensor preference_loss(const RaplModel& m, const DatasetFeatures& f, const std::vector<prefs::Triplet>& ts) {
-  check_ids(f, ts);
+  check_triplets(f, ts);
   const auto [dc, df] = distances(m, all_frames(f), ts);
   return bt_loss(dc, df);
 }
 
 double triplet_accuracy(const RaplModel& m, const DatasetFeatures& f, const std::vector<prefs::Triplet>& ts) {
-  check_ids(f, ts);
+  check_triplets(f, ts);
   torch::NoGradGuard no_grad;
   const auto [dc, df] = distances(m, all_frames(f), ts);
   return (dc < df).to(torch::kDouble).mean().item<double>();

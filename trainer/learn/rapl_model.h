@@ -201,6 +201,11 @@ RaplModel pretrained_ot_model(const DatasetFeatures& features, const TorchOtPara
 /// @throws std::runtime_error naming the first episode and frame with a NaN or inf feature.
 void check_finite(const DatasetFeatures& features);
 
+/// Triplets to train or score on: each names three different episodes of `features`, and every
+/// feature is finite. @throws std::runtime_error naming the triplet (counted from 1) and the
+/// episode, or check_finite's message.
+void check_triplets(const DatasetFeatures& features, const std::vector<prefs::Triplet>& triplets);
+
 /// The paper's Bradley-Terry term of the training loss, the mean over `triplets` of
 /// -log(e^-d_c / (e^-d_c + e^-d_f)) with d the OT distances to the anchor (differentiable).
 torch::Tensor preference_loss(const RaplModel& model, const DatasetFeatures& features,

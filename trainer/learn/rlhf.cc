@@ -38,11 +38,8 @@ torch::Tensor RlhfModel::reward(const torch::Tensor& features) const {
 
 RlhfModel train_rlhf(const DatasetFeatures& f, const std::vector<prefs::Triplet>& triplets,
                      const RlhfTrainOptions& o) {
-  for (const auto& t : triplets)
-    for (const auto* id : {&t.anchor, &t.closer, &t.farther})
-      if (!f.manifest.find(*id)) throw std::runtime_error("episode '" + *id + "' is not in the dataset");
+  check_triplets(f, triplets);
   if (triplets.size() < 2) throw std::runtime_error("need at least 2 triplets to train");
-  check_finite(f);
   torch::manual_seed(static_cast<std::int64_t>(o.seed & 0x7FFFFFFFFFFFFFFFULL));
   Rng rng(o.seed);
   std::vector<prefs::Triplet> shuffled = triplets;

@@ -644,8 +644,19 @@ TEST(Rlhf, BadInputIsRefused) {
   RlhfTrainOptions o;
   o.progress = false;
   o.epochs = 3;
-  EXPECT_THROW(train_rlhf(f, {{"ep-1000", "ep-1001", "ep-404", "", "", ""}, {"ep-1000", "ep-1001", "ep-1002", "", "", ""}}, o),
-               std::runtime_error);
+  // The same checks as RAPL's, naming the triplet (counted from 1).
+  const auto refused = [&](const std::vector<prefs::Triplet>& ts, const std::string& message) {
+    try {
+      train_rlhf(f, ts, o);
+      ADD_FAILURE() << "expected '" << message << "'";
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find(message), std::string::npos) << e.what();
+    }
+  };
+  refused({{"ep-1000", "ep-1001", "ep-1002", "", "", ""}, {"ep-1000", "ep-1001", "ep-404", "", "", ""}},
+          "triplet 2: episode 'ep-404' is not in the dataset");
+  refused({{"ep-1000", "ep-1001", "ep-1002", "", "", ""}, {"ep-1003", "ep-1004", "ep-1003", "", "", ""}},
+          "triplet 2 (ep-1003, ep-1004, ep-1003) names an episode twice");
   EXPECT_THROW(train_rlhf(f, triplets(f, 1, false, 1), o), std::runtime_error);
   DatasetFeatures bad = synthetic(10, 9);
   bad.episodes[2].features[5][3] = std::nan("");
