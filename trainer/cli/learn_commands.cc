@@ -41,7 +41,7 @@ void add_learn_commands(CLI::App& app, int* /*status*/) {
   CLI::App* pretrain = app.add_subcommand(
       "pretrain", "self-supervised pre-training of a backbone on unlabeled frames (no labels used)");
   pretrain->add_option("--data", o->datasets, "dataset folders (repeat --data)")->required();
-  pretrain->add_option("--backbone", o->topology, "topology: small-resnet, small-resnet-grid2 (a 2x2 grid readout, 512-d), resnet18")->capture_default_str();
+  pretrain->add_option("--backbone", o->topology, "topology: small-resnet, small-resnet-grid2 (a 2x2 grid readout, 512-d), small-resnet-wide (widths 16-32-96-192, 192-d), resnet18")->capture_default_str();
   pretrain->add_option("--steps", o->steps, "optimisation steps")->capture_default_str();
   pretrain->add_option("--batch", o->batch, "positive pairs per step")->capture_default_str();
   pretrain->add_option("--lr", o->learning_rate, "Adam learning rate")->capture_default_str();

@@ -118,7 +118,7 @@ std::uint64_t fnv1a(const void* data, std::size_t n, std::uint64_t h) {
 namespace {
 [[noreturn]] void no_last_stage(const Backbone& b) {
   throw std::invalid_argument("backbone " + b.topology() +
-                              " has no last stage to train (the last-stage variant needs small-resnet or resnet18)");
+                              " has no last stage to train (the last-stage variant needs a small-resnet or resnet18)");
 }
 }  // namespace
 
@@ -126,7 +126,9 @@ torch::Tensor Backbone::forward_to_last_stage(torch::Tensor) { no_last_stage(*th
 torch::Tensor Backbone::forward_last_stage(torch::Tensor) { no_last_stage(*this); }
 std::string Backbone::last_stage_prefix() const { no_last_stage(*this); }
 
-std::vector<std::string> backbone_topologies() { return {"small-resnet", "small-resnet-grid2", "resnet18"}; }
+std::vector<std::string> backbone_topologies() {
+  return {"small-resnet", "small-resnet-grid2", "small-resnet-wide", "resnet18"};
+}
 
 std::string backbone_topology_list() {
   std::string list;
@@ -140,6 +142,8 @@ std::shared_ptr<Backbone> make_backbone(const std::string& topology, std::uint64
   if (topology == "small-resnet" || topology == "small-resnet-grid2") {
     b = std::make_shared<ResNet>(topology, 3, 16, std::vector<int>{16, 32, 64, 128},
                                  std::vector<int>{1, 1, 1, 1}, topology == "small-resnet-grid2" ? 2 : 1);
+  } else if (topology == "small-resnet-wide") {
+    b = std::make_shared<ResNet>(topology, 3, 16, std::vector<int>{16, 32, 96, 192}, std::vector<int>{1, 1, 1, 1});
   } else if (topology == "resnet18") {
     b = std::make_shared<ResNet>(topology, 7, 64, std::vector<int>{64, 128, 256, 512},
                                  std::vector<int>{2, 2, 2, 2});

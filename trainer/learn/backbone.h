@@ -4,13 +4,16 @@
 /// top of a backbone, so a backbone's features of a dataset are computed once and cached
 /// (features.h).
 ///
-/// Two topologies:
+/// Topologies:
 ///  - "small-resnet": the default, shipped with the repo (models/small-resnet.pt), a ResNet-style
 ///    network of 4 stages x 1 BasicBlock (widths 16-32-64-128, 128-d features), pre-trained
 ///    self-supervised on unlabeled frames by `rapl pretrain` (pretrain.h).
 ///  - "small-resnet-grid2": the same network (same tensors, so small-resnet weights load into it)
 ///    read out by a 2 x 2 grid of average pools instead of one global pool: 4 x 128 = 512-d
 ///    features, cell-major (row, column, channel), so they keep where things are in the frame.
+///  - "small-resnet-wide": small-resnet with its last two stages wider (widths 16-32-96-192,
+///    192-d features, about 1.5x the multiply-accumulates), for a backbone with more room when
+///    the firmware's per-frame budget allows it.
 ///  - "resnet18": torchvision's ResNet-18 (BasicBlock, [2,2,2,2], widths 64-512, 512-d), with
 ///    torchvision's parameter names, so ImageNet weights can be dropped in (set_named_tensors).
 ///
@@ -34,7 +37,7 @@ class Backbone : public torch::nn::Module {
   virtual torch::Tensor forward(torch::Tensor images) = 0;
   /// The network up to the input of its last stage: N x C x H x W maps (small-resnet at 112 x
   /// 112: 64 x 7 x 7). RAPL's last-stage variant caches these and trains the last stage.
-  /// The three last-stage members exist for small-resnet(-grid2) and resnet18; other backbones (an
+  /// The three last-stage members exist for the small-resnets and resnet18; other backbones (an
   /// imported ONNX graph) throw std::invalid_argument.
   virtual torch::Tensor forward_to_last_stage(torch::Tensor images);
   /// The last stage and the readout pool: N x C x H x W maps -> N x feature_dim.

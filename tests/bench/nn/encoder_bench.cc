@@ -1,6 +1,6 @@
 // int8 encoder latency, one thread, per ISA: the ResNet-18 topology at 112x112 and the
-// trainer's small-resnet backbone at 112x112 (random weights; the cost does not depend on them),
-// plus the largest conv of each alone. Run:
+// trainer's small-resnet backbone at 112x112 and its small-resnet-wide variant (random weights;
+// the cost does not depend on them), plus the largest conv of each alone. Run:
 //   build/<dir>/bench/nn_encoder_bench --benchmark_min_time=2 --benchmark_repetitions=3
 // Counters: arena_MiB (the one allocation made at init), GMAC/s; the *_latency benchmarks time
 // every frame (set_input_pixels from 8-bit RGB + run + output_real, the per-frame path) and report p50/p99/max in us.
@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <chrono>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "firmware/nn/encoder.h"
@@ -88,12 +89,18 @@ void register_all() {
     benchmark::RegisterBenchmark(("resnet18_112/" + name).c_str(), [isa](benchmark::State& s) {
       run_encoder(s, rapl::nn::testing::resnet18_spec(112), isa);
     })->Unit(benchmark::kMillisecond)->UseRealTime();
-    benchmark::RegisterBenchmark(("small_resnet_112/" + name).c_str(), [isa](benchmark::State& s) {
-      run_encoder(s, rapl::nn::testing::small_resnet_spec(112), isa);
-    })->Unit(benchmark::kMicrosecond)->UseRealTime();
-    benchmark::RegisterBenchmark(("small_resnet_112_latency/" + name).c_str(), [isa](benchmark::State& s) {
-      frame_latency(s, rapl::nn::testing::small_resnet_spec(112), isa);
-    })->Unit(benchmark::kMicrosecond)->UseRealTime()->Iterations(isa == Isa::kReference ? 50 : 3000);
+    // The shipped topology and its wider option, each as a whole and frame by frame.
+    using rapl::nn::testing::BackboneSpec;
+    for (const auto& [topology, spec] :
+         {std::pair<std::string, BackboneSpec>{"small_resnet_112", rapl::nn::testing::small_resnet_spec(112)},
+          std::pair<std::string, BackboneSpec>{"small_resnet_wide_112", rapl::nn::testing::small_resnet_wide_spec(112)}}) {
+      benchmark::RegisterBenchmark((topology + "/" + name).c_str(), [isa, spec = spec](benchmark::State& s) {
+        run_encoder(s, spec, isa);
+      })->Unit(benchmark::kMicrosecond)->UseRealTime();
+      benchmark::RegisterBenchmark((topology + "_latency/" + name).c_str(), [isa, spec = spec](benchmark::State& s) {
+        frame_latency(s, spec, isa);
+      })->Unit(benchmark::kMicrosecond)->UseRealTime()->Iterations(isa == Isa::kReference ? 50 : 3000);
+    }
   }
 }
 

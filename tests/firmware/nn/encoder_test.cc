@@ -128,6 +128,14 @@ TEST(Int8Encoder, SmallResnetEveryIsaMatchesTheNaiveReference) {
   expect_all_isas_match_naive(maker.make(spec), 2, 3);
 }
 
+TEST(Int8Encoder, SmallResnetWideEveryIsaMatchesTheNaiveReference) {
+  // Stages of 96 and 192 channels: a multiple of the kernels' 16-channel blocks, not of 64.
+  testing::RandomGraphMaker maker(2);
+  auto spec = testing::small_resnet_wide_spec(64);
+  spec.head_dim = 32;
+  expect_all_isas_match_naive(maker.make(spec), 2, 2);
+}
+
 TEST(Int8Encoder, Resnet18TopologyEveryIsaMatchesTheNaiveReference) {
   testing::RandomGraphMaker maker(3);
   expect_all_isas_match_naive(maker.make(testing::resnet18_spec(32)), 4, 1);

@@ -93,7 +93,7 @@ TEST_P(ToFloatGraph, ExecutorMatchesTorchForward) {
   EXPECT_THROW(to_float_graph(*gb, 64, 64), std::invalid_argument);
 }
 
-INSTANTIATE_TEST_SUITE_P(Topologies, ToFloatGraph, ::testing::Values("small-resnet", "small-resnet-grid2", "resnet18"));
+INSTANTIATE_TEST_SUITE_P(Topologies, ToFloatGraph, ::testing::Values("small-resnet", "small-resnet-grid2", "small-resnet-wide", "resnet18"));
 
 TEST(ToFloatGraphOptions, GridReadoutIsAnAveragingConvolutionOnADivisibleMap) {
   auto b = learn::make_backbone("small-resnet-grid2", 1);

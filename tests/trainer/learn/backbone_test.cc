@@ -304,7 +304,8 @@ TEST(Pretrain, CosineLearningRate) {
 TEST(Backbone, LastStageSplitsTheForward) {
   torch::NoGradGuard no_grad;
   for (const auto& [topology, channels] :
-       {std::pair{"small-resnet", 64L}, std::pair{"small-resnet-grid2", 64L}, std::pair{"resnet18", 256L}}) {
+       {std::pair{"small-resnet", 64L}, std::pair{"small-resnet-grid2", 64L}, std::pair{"small-resnet-wide", 96L},
+        std::pair{"resnet18", 256L}}) {
     SCOPED_TRACE(topology);
     auto b = make_backbone(topology, 1);
     b->eval();
