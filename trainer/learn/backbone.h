@@ -12,8 +12,9 @@
 ///    read out by a 2 x 2 grid of average pools instead of one global pool: 4 x 128 = 512-d
 ///    features, cell-major (row, column, channel), so they keep where things are in the frame.
 ///  - "small-resnet-wide": small-resnet with its last two stages wider (widths 16-32-96-192,
-///    192-d features, about 1.5x the multiply-accumulates), for a backbone with more room when
-///    the firmware's per-frame budget allows it.
+///    192-d features, about 1.5x the multiply-accumulates; still within the firmware's per-frame
+///    budget). An option: pre-trained as the default, it raises the labelled probe but not RAPL
+///    (docs/reward-learning.md, "A wider backbone").
 ///  - "resnet18": torchvision's ResNet-18 (BasicBlock, [2,2,2,2], widths 64-512, 512-d), with
 ///    torchvision's parameter names, so ImageNet weights can be dropped in (set_named_tensors).
 ///

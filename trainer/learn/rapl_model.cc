@@ -229,7 +229,6 @@ torch::Tensor bt_loss(const torch::Tensor& d_closer, const torch::Tensor& d_fart
   return torch::nn::functional::softplus(d_closer - d_farther).mean();
 }
 
-
 // Standardisation statistics over every frame of the training episodes (of what the head sees).
 // Returns those frames standardised, in `ids` order (the rows the PCA start is fitted on).
 torch::Tensor standardise_on(RaplModel& m, const DatasetFeatures& f, const std::vector<std::string>& ids) {

@@ -1,10 +1,11 @@
 #pragma once
 // Synthetic int8 encoder graphs with random weights for tests and benchmarks: the trainer's
 // "small-resnet" backbone (conv3x3 s2 stem 16ch + ReLU, maxpool 3x3 s2, 4 stages x 1 BasicBlock
-// 16-32-64-128, global average pool; "small-resnet-wide" 16-32-96-192) and torchvision's ResNet-18 topology (conv7x7 s2 stem 64ch,
-// maxpool 3x3 s2, 4 stages x 2 BasicBlocks 64-128-256-512, global average pool), BatchNorm
-// folded (so every conv has a bias). Scales are chosen so activations use the int8 range
-// without saturating everywhere (weights ~U[-127,127], outputs ~30 steps of deviation).
+// 16-32-64-128, global average pool; "small-resnet-wide" has 16-32-96-192) and torchvision's
+// ResNet-18 topology (conv7x7 s2 stem 64ch, maxpool 3x3 s2, 4 stages x 2 BasicBlocks
+// 64-128-256-512, global average pool), BatchNorm folded (so every conv has a bias). Scales are
+// chosen so activations use the int8 range without saturating everywhere (weights
+// ~U[-127,127], outputs ~30 steps of deviation).
 #include <cmath>
 #include <cstdint>
 #include <string>

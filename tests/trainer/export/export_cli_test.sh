@@ -185,7 +185,7 @@ expect_fail "convert onto an existing file" "grid.pt: already exists; nothing wa
   "$RAPL" backbone convert --backbone "$BACKBONE" --topology small-resnet-grid2 --out "$G"
 expect_fail "convert to a topology with other tensors" "small-resnet weights do not fit resnet18: .*has (no tensor|shape)" \
   "$RAPL" backbone convert --backbone "$BACKBONE" --topology resnet18 --out "$WORK/no.pt"
-expect_fail "convert to an unknown topology" "unknown backbone 'vit' \(valid: small-resnet, small-resnet-grid2, resnet18\)" \
+expect_fail "convert to an unknown topology" "unknown backbone 'vit' \(valid: small-resnet, small-resnet-grid2, small-resnet-wide, resnet18\)" \
   "$RAPL" backbone convert --backbone "$BACKBONE" --topology vit --out "$WORK/no.pt"
 [ ! -e "$WORK/no.pt" ] && pass "refused conversions wrote nothing" || fail "a refused conversion wrote $WORK/no.pt"
 for variant in head-only last-stage; do
