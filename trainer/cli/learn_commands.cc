@@ -147,6 +147,10 @@ void add_learn_commands(CLI::App& app, int* /*status*/) {
   rapl_cmd->add_option("--frame-weight", t->options.frame_weight,
                        "weight of the term keeping each video's frame-to-frame costs at the PCA start's")
       ->capture_default_str();
+  rapl_cmd->add_option("--far-anchor-weight", t->options.far_anchor_weight,
+                       "weight of the triplet read from its other end: the worst video nearer the middle one "
+                       "than the best")
+      ->capture_default_str();
   rapl_cmd->add_option("--time-weight", t->options.time_weight,
                        "weight of the time-contrastive term: each frame's neighbours in its own video are its positives")
       ->capture_default_str();
@@ -268,6 +272,9 @@ void add_learn_commands(CLI::App& app, int* /*status*/) {
   eval->add_option("--lr", e->rapl.learning_rate, "RAPL Adam learning rate")->capture_default_str();
   eval->add_option("--anchor", e->rapl.anchor_weight, "RAPL L2 pull of the head towards its PCA start")->capture_default_str();
   eval->add_option("--frame-weight", e->rapl.frame_weight, "RAPL frame term weight (rapl train rapl --frame-weight)")
+      ->capture_default_str();
+  eval->add_option("--far-anchor-weight", e->rapl.far_anchor_weight,
+                   "RAPL far-anchor term weight (rapl train rapl --far-anchor-weight)")
       ->capture_default_str();
   eval->add_option("--time-weight", e->rapl.time_weight, "RAPL time-contrastive term weight (rapl train rapl --time-weight)")
       ->capture_default_str();

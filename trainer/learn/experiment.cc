@@ -343,6 +343,7 @@ void write_experiment_report(const ExperimentResult& r, const ExperimentOptions&
   j["rapl_demo_weight"] = o.rapl.demo_weight;
   j["rapl_demo_on_distance"] = o.rapl.demo_on_distance;
   j["rapl_frame_weight"] = o.rapl.frame_weight;
+  j["rapl_far_anchor_weight"] = o.rapl.far_anchor_weight;
   j["rapl_time_weight"] = o.rapl.time_weight;
   const RaplTrainOptions head = resolved(o.rapl, false), stage = resolved(o.rapl, true);
   j["rapl_frame_stride"] = head.frame_stride;
@@ -504,6 +505,7 @@ void write_experiment_report(const ExperimentResult& r, const ExperimentOptions&
     md << "; reward taken against `" << r.eval_demos << "`, "
        << (o.recentre ? "the OT methods re-centred on those demos" : "not re-centred");
   if (o.rapl.frame_weight > 0) md << "; RAPL's frame term weighted " << o.rapl.frame_weight;
+  if (o.rapl.far_anchor_weight > 0) md << "; RAPL's far-anchor term weighted " << o.rapl.far_anchor_weight;
   if (o.rapl.time_weight > 0)
     md << "; RAPL's time-contrastive term weighted " << o.rapl.time_weight << " (window " << o.rapl.time_window << ")";
   const auto schedule = [&md](const char* method, const RaplTrainOptions& t) {

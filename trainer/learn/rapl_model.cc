@@ -473,6 +473,8 @@ RaplModel train_rapl(const DatasetFeatures& f, const std::vector<prefs::Triplet>
     throw std::invalid_argument("demo weight must be finite and >= 0");
   if (o.frame_weight < 0 || !std::isfinite(o.frame_weight))
     throw std::invalid_argument("frame weight must be finite and >= 0");
+  if (o.far_anchor_weight < 0 || !std::isfinite(o.far_anchor_weight))
+    throw std::invalid_argument("far-anchor weight must be finite and >= 0");
   if (o.time_weight < 0 || !std::isfinite(o.time_weight))
     throw std::invalid_argument("time-contrastive weight must be finite and >= 0");
   if (o.time_weight > 0) check_time_contrastive(o.time_window, o.time_temperature);
@@ -552,6 +554,17 @@ RaplModel train_rapl(const DatasetFeatures& f, const std::vector<prefs::Triplet>
     const Embedded* embedded = shared ? &*shared : nullptr;
     auto [dc, df] = distances(m, frames, ts, embedded);
     torch::Tensor loss = bt_loss(dc, df);
+    if (o.far_anchor_weight > 0) {
+      // The same ranking read from its other end: the worst video is nearer the middle one
+      // than the best one, d(farther, closer) < d(farther, anchor).
+      std::vector<prefs::Triplet> mirrored;
+      for (prefs::Triplet t : ts) {
+        std::swap(t.anchor, t.farther);
+        mirrored.push_back(std::move(t));
+      }
+      const auto [mc, mf] = distances(m, frames, mirrored, embedded);
+      loss = loss + o.far_anchor_weight * bt_loss(mc, mf);
+    }
     if (o.demo_weight > 0)
       loss = loss + o.demo_weight * demo_loss(m, frames, demo_frames, ts, o.demo_on_distance, embedded, scores);
     if (o.frame_weight > 0 || o.time_weight > 0) {

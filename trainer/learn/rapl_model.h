@@ -92,6 +92,11 @@ struct RaplTrainOptions {
   /// The demo-anchored term on the distance, softplus(D(better) - D(worse)) with
   /// D(x) = min_e d(e, x): the form before 2026-12-19, n_x times flatter.
   bool demo_on_distance = false;
+  /// Weight of the paper's term read from the ranking's other end (0: off): a triplet
+  /// anchor > closer > farther also says the worst video is nearer the middle one than the best
+  /// one, d(farther, closer) < d(farther, anchor), when the user's preference orders videos along
+  /// one scale. The same Bradley-Terry form; no labels beyond the triplets.
+  double far_anchor_weight = 0.0;
   /// Weight of a term keeping each training video's frame-to-frame cost matrix at its PCA-start
   /// value (0: off): the triplets move videos apart, this keeps the frames within a video arranged
   /// as the backbone had them (docs/reward-learning.md has the measurements).

@@ -163,6 +163,26 @@ TEST(RaplTrain, FrameTermKeepsEachVideosOwnGeometry) {
       << "plain: " << triplet_accuracy(plain, f, held);
 }
 
+TEST(RaplTrain, FarAnchorTermReadsTheRankingFromItsOtherEnd) {
+  // The term asks d(farther, closer) < d(farther, anchor) of every training triplet. On this
+  // problem the paper's loss alone leaves held-out triplets read that way (the worst video as
+  // anchor) near chance: measured 0.525 (start 0.575), against 0.885 with the term, while the
+  // paper's reading stays separated (0.955 without, 0.935 with). Weight 0 is the paper's loss
+  // bit for bit.
+  const DatasetFeatures f = synthetic(60, 43);
+  const auto ts = triplets(f, 80, false, 44);
+  const auto [plain, far, start] = train_with_term(f, ts, &RaplTrainOptions::far_anchor_weight);
+  const auto held = triplets(f, 200, true, 45);
+  std::vector<prefs::Triplet> mirrored;
+  for (prefs::Triplet t : held) {
+    std::swap(t.anchor, t.farther);
+    mirrored.push_back(t);
+  }
+  EXPECT_GT(triplet_accuracy(far, f, mirrored), triplet_accuracy(plain, f, mirrored) + 0.2)
+      << "start: " << triplet_accuracy(start, f, mirrored);
+  EXPECT_GT(triplet_accuracy(far, f, held), 0.9);
+}
+
 TEST(RaplTrain, TimeContrastiveLossByHand) {
   // Frames at 0, 90 and 180 degrees, window 1, temperature 1: frame 0's one positive (frame 1,
   // similarity 0) against frames 1 and 2 (similarity -1) gives log(1 + e^-1), frame 1's
