@@ -95,7 +95,9 @@ struct RaplTrainOptions {
   /// Weight of the paper's term read from the ranking's other end (0: off): a triplet
   /// anchor > closer > farther also says the worst video is nearer the middle one than the best
   /// one, d(farther, closer) < d(farther, anchor), when the user's preference orders videos along
-  /// one scale. The same Bradley-Terry form; no labels beyond the triplets.
+  /// one scale. The same Bradley-Terry form; no labels beyond the triplets. Off by default: it
+  /// trades rows without lifting their mean, and validation does not choose it
+  /// (docs/reward-learning.md, "The triplet read from its other end", 2026-12-23).
   double far_anchor_weight = 0.0;
   /// Weight of a term keeping each training video's frame-to-frame cost matrix at its PCA-start
   /// value (0: off): the triplets move videos apart, this keeps the frames within a video arranged
