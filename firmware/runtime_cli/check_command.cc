@@ -94,11 +94,13 @@ int run_check(const CheckArgs& args) {
       return kExitLoadError;
     }
     const auto& emb = ep["embedding"];
-    std::vector<double> float_reward;
+    std::vector<double> float_reward, float_costs;
     std::vector<std::vector<double>> want;
     try {
       float_reward = ep["reward"].get<std::vector<double>>();
       want = emb.get<std::vector<std::vector<double>>>();
+      // The trainer's total cost against every demo (files written before 2026-12-23 have none).
+      if (ep.contains("demo_costs")) float_costs = ep["demo_costs"].get<std::vector<double>>();
     } catch (const std::exception& e) {
       std::fprintf(stderr, "rapl-runtime: %s: episode %s: %s\n", args.expected.c_str(), id.c_str(), e.what());
       return kExitLoadError;
@@ -109,6 +111,11 @@ int run_check(const CheckArgs& args) {
                      args.expected.c_str(), id.c_str(), t, want[t].size(), p.embedding_dim());
         return kExitLoadError;
       }
+    }
+    if (!float_costs.empty() && float_costs.size() != static_cast<std::size_t>(p.demo_count())) {
+      std::fprintf(stderr, "rapl-runtime: %s: episode %s: %zu demo costs, the artifact has %d demos\n",
+                   args.expected.c_str(), id.c_str(), float_costs.size(), p.demo_count());
+      return kExitLoadError;
     }
     if (want.empty() || float_reward.size() != want.size()) {
       std::fprintf(stderr, "rapl-runtime: %s: episode %s: %zu embeddings and %zu rewards\n", args.expected.c_str(),
@@ -143,20 +150,38 @@ int run_check(const CheckArgs& args) {
         gt_rho_float.push_back(gf);
       }
     }
-    const int demo_fp = ep.value("demo", -1);
-    same_demo += p.closest_demo() == demo_fp;
+    const int demo_fp = ep.value("demo", -1), demo_i8 = p.closest_demo();
+    same_demo += demo_i8 == demo_fp;
     ++episodes;
     const double cm = mean(cos);
     const double cmin = *std::min_element(cos.begin(), cos.end());
+    // Where the two choose different demos, both demos' total costs under each model tell a near
+    // tie (the trainer's gap within the int8 encoder's error) from a fault.
+    const bool differs = demo_i8 != demo_fp && demo_fp >= 0 && demo_fp < p.demo_count() && demo_i8 >= 0 &&
+                         !float_costs.empty();
+    double gap_percent = NAN;
+    if (differs) gap_percent = 100.0 * (float_costs[demo_i8] - float_costs[demo_fp]) / float_costs[demo_fp];
     if (args.json) {
-      rows.push_back({{"id", id}, {"frames", n}, {"cosine_mean", cm}, {"cosine_min", cmin},
-                      {"rho_vs_float", rf.status == stats::StatsStatus::kOk ? nlohmann::ordered_json(rf.value) : nullptr},
-                      {"demo_int8", p.closest_demo()}, {"demo_float", demo_fp},
-                      {"gt_rho_int8", std::isfinite(gi) ? nlohmann::ordered_json(gi) : nullptr},
-                      {"gt_rho_float", std::isfinite(gf) ? nlohmann::ordered_json(gf) : nullptr}});
+      nlohmann::ordered_json row = {
+          {"id", id}, {"frames", n}, {"cosine_mean", cm}, {"cosine_min", cmin},
+          {"rho_vs_float", rf.status == stats::StatsStatus::kOk ? nlohmann::ordered_json(rf.value) : nullptr},
+          {"demo_int8", demo_i8}, {"demo_float", demo_fp},
+          {"gt_rho_int8", std::isfinite(gi) ? nlohmann::ordered_json(gi) : nullptr},
+          {"gt_rho_float", std::isfinite(gf) ? nlohmann::ordered_json(gf) : nullptr}};
+      if (differs) {
+        row["float_costs"] = {float_costs[demo_fp], float_costs[demo_i8]};
+        row["int8_costs"] = {p.total_cost(demo_fp), p.total_cost(demo_i8)};
+        row["float_gap_percent"] = gap_percent;
+      }
+      rows.push_back(std::move(row));
     } else {
-      std::printf("%-10s %6d %10.5f %10.5f %10.4f %9d %9d %6.3f/%.3f\n", id.c_str(), n, cm, cmin, rf.value,
-                  p.closest_demo(), demo_fp, gi, gf);
+      std::printf("%-10s %6d %10.5f %10.5f %10.4f %9d %9d %6.3f/%.3f\n", id.c_str(), n, cm, cmin, rf.value, demo_i8,
+                  demo_fp, gi, gf);
+      if (differs)
+        std::printf("%-10s demos %d (trainer) / %d (runtime): trainer's total costs %.5f / %.5f (%+.3f %%), "
+                    "runtime's %.5f / %.5f\n",
+                    "", demo_fp, demo_i8, float_costs[demo_fp], float_costs[demo_i8], gap_percent,
+                    static_cast<double>(p.total_cost(demo_fp)), static_cast<double>(p.total_cost(demo_i8)));
     }
   }
   if (episodes == 0) {

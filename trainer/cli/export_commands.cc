@@ -100,11 +100,13 @@ void add_export_commands(CLI::App& app, int* /*status*/) {
       torch::NoGradGuard ng;
       const torch::Tensor emb = model.embed(data.at(ep.id).features).contiguous();
       int demo = -1;
-      const torch::Tensor rew = learn::ot_reward_embedded(emb, demo_embeddings, model.ot, &demo);
+      std::vector<double> demo_costs;
+      const torch::Tensor rew = learn::ot_reward_embedded(emb, demo_embeddings, model.ot, &demo, &demo_costs);
       nlohmann::json e;
       e["id"] = ep.id;
       e["video"] = fs::absolute(x->data / ep.video).string();
       e["demo"] = demo;
+      e["demo_costs"] = demo_costs;
       e["reward"] = std::vector<double>(rew.data_ptr<float>(), rew.data_ptr<float>() + rew.numel());
       std::vector<std::vector<float>> rows;
       for (long t = 0; t < emb.size(0); ++t) {

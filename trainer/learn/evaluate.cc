@@ -74,14 +74,16 @@ MethodScore score_method(const std::string& name, const RewardFn& reward, const 
 }
 
 torch::Tensor ot_reward_embedded(const torch::Tensor& video, const std::vector<torch::Tensor>& demos,
-                                 const TorchOtParams& ot, int* demo_index) {
+                                 const TorchOtParams& ot, int* demo_index, std::vector<double>* demo_costs) {
   if (demos.empty()) throw std::invalid_argument("ot_reward: no demonstrations");
   torch::NoGradGuard no_grad;
   double best = std::numeric_limits<double>::infinity();
   torch::Tensor reward;
+  if (demo_costs) demo_costs->clear();
   for (std::size_t k = 0; k < demos.size(); ++k) {
     const TorchOtResult r = entropic_ot(video.unsqueeze(0), demos[k].unsqueeze(0), ot);
     const double c = r.total_cost.item<double>();
+    if (demo_costs) demo_costs->push_back(c);
     if (c < best) {
       best = c;
       reward = ot_row_reward(r)[0];

@@ -47,8 +47,10 @@ MethodScore score_method(const std::string& name, const RewardFn& reward, const 
                          const std::vector<prefs::Triplet>& heldout_triplets);
 
 /// OT reward of an embedded video (T x D) against the closest of several embedded demos.
+/// `demo_costs`, when given, receives the total OT cost against every demo, in demo order.
 torch::Tensor ot_reward_embedded(const torch::Tensor& video, const std::vector<torch::Tensor>& demos,
-                                 const TorchOtParams& ot, int* demo_index = nullptr);
+                                 const TorchOtParams& ot, int* demo_index = nullptr,
+                                 std::vector<double>* demo_costs = nullptr);
 
 /// The "oracle embedding" of a frame: its GT reward r mapped to the unit circle,
 /// (cos(pi u), sin(pi u)) with u = (r - lo) / (hi - lo), so the cosine cost is monotone in the

@@ -88,6 +88,29 @@ rho=$(grep -o 'trainer reward mean [0-9.]*' <<<"$out" | awk '{print $4}')
 awk -v c="${cos:-0}" 'BEGIN { exit !(c > 0.95) }' && pass "embedding cosine $cos > 0.95" || fail "embedding cosine '$cos'"
 awk -v r="${rho:-0}" 'BEGIN { exit !(r > 0.9) }' && pass "reward Spearman $rho > 0.9" || fail "reward Spearman '$rho'"
 expect_fail "check with a truncated artifact" "truncated" "$RUNTIME" check --artifact "$WORK/truncated.rapl" --expected "$WORK/expected.json"
+# Where the runtime and the trainer choose different demos, the check prints both demos' total
+# costs under each model (here the trainer's choice of the first episode is moved to a demo the
+# runtime did not choose).
+i8=$("$RUNTIME" check --artifact "$A" --expected "$WORK/expected.json" --json | python3 -c 'import json,sys; print(json.load(sys.stdin)["episodes"][0]["demo_int8"])')
+python3 - "$WORK/expected.json" "$WORK/moved.json" "$WORK/short.json" "$i8" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+e = d["episodes"][0]
+assert len(e["demo_costs"]) >= 2 and min(e["demo_costs"]) == e["demo_costs"][e["demo"]], "demo_costs disagree with demo"
+e["demo"] = (int(sys.argv[4]) + 1) % len(e["demo_costs"])
+json.dump(d, open(sys.argv[2], "w"))
+e["demo_costs"] = e["demo_costs"][:1]
+json.dump(d, open(sys.argv[3], "w"))
+PY
+[ $? -eq 0 ] && pass "rapl expected: the chosen demo has the lowest of demo_costs" || fail "demo_costs"
+out=$("$RUNTIME" check --artifact "$A" --expected "$WORK/moved.json" 2>&1) || fail "check, demo moved: $out"
+grep -Eq "^ +demos [0-9]+ \(trainer\) / [0-9]+ \(runtime\): trainer's total costs [0-9.]+ / [0-9.]+ \([-+][0-9.]+ %\), runtime's [0-9.]+ / [0-9.]+$" <<<"$out" \
+  && pass "a different demo shows both demos' costs" || fail "no demo-cost line: $out"
+out=$("$RUNTIME" check --artifact "$A" --expected "$WORK/moved.json" --json 2>&1)
+python3 -c 'import json,sys; r = json.loads(sys.argv[1])["episodes"][0]; f = r["float_costs"]; assert len(f) == 2 and len(r["int8_costs"]) == 2 and abs(r["float_gap_percent"] - 100 * (f[1] - f[0]) / f[0]) < 1e-9' "$out" \
+  && pass "--json: both demos' costs in the row" || fail "--json demo costs: $out"
+expect_fail "demo costs of another count" "episode .*: 1 demo costs, the artifact has [0-9]+ demos" \
+  "$RUNTIME" check --artifact "$A" --expected "$WORK/short.json"
 
 # Videos of another frame size: pooled features have the same size at any resolution, so the
 # model records its training videos' frame size and every command refuses others, naming them.
