@@ -557,12 +557,7 @@ RaplModel train_rapl(const DatasetFeatures& f, const std::vector<prefs::Triplet>
     if (o.far_anchor_weight > 0) {
       // The same ranking read from its other end: the worst video is nearer the middle one
       // than the best one, d(farther, closer) < d(farther, anchor).
-      std::vector<prefs::Triplet> mirrored;
-      for (prefs::Triplet t : ts) {
-        std::swap(t.anchor, t.farther);
-        mirrored.push_back(std::move(t));
-      }
-      const auto [mc, mf] = distances(m, frames, mirrored, embedded);
+      const auto [mc, mf] = distances(m, frames, read_from_farther(ts), embedded);
       loss = loss + o.far_anchor_weight * bt_loss(mc, mf);
     }
     if (o.demo_weight > 0)
@@ -748,6 +743,12 @@ torch::Tensor preference_loss(const RaplModel& m, const DatasetFeatures& f, cons
   check_triplets(f, ts);
   const auto [dc, df] = distances(m, all_frames(f), ts);
   return bt_loss(dc, df);
+}
+
+std::vector<prefs::Triplet> read_from_farther(const std::vector<prefs::Triplet>& triplets) {
+  std::vector<prefs::Triplet> out = triplets;
+  for (auto& t : out) std::swap(t.anchor, t.farther);
+  return out;
 }
 
 double triplet_accuracy(const RaplModel& m, const DatasetFeatures& f, const std::vector<prefs::Triplet>& ts) {

@@ -218,6 +218,10 @@ void check_triplets(const DatasetFeatures& features, const std::vector<prefs::Tr
 torch::Tensor preference_loss(const RaplModel& model, const DatasetFeatures& features,
                               const std::vector<prefs::Triplet>& triplets);
 
+/// The triplets read from their other end, as the far-anchor term reads them: each with its
+/// farther video as the anchor and its anchor as the farther one (the closer one stays).
+std::vector<prefs::Triplet> read_from_farther(const std::vector<prefs::Triplet>& triplets);
+
 /// Fraction of triplets whose closer video is nearer to the anchor than the farther one.
 double triplet_accuracy(const RaplModel& model, const DatasetFeatures& features,
                         const std::vector<prefs::Triplet>& triplets);

@@ -173,11 +173,7 @@ TEST(RaplTrain, FarAnchorTermReadsTheRankingFromItsOtherEnd) {
   const auto ts = triplets(f, 80, false, 44);
   const auto [plain, far, start] = train_with_term(f, ts, &RaplTrainOptions::far_anchor_weight);
   const auto held = triplets(f, 200, true, 45);
-  std::vector<prefs::Triplet> mirrored;
-  for (prefs::Triplet t : held) {
-    std::swap(t.anchor, t.farther);
-    mirrored.push_back(t);
-  }
+  const std::vector<prefs::Triplet> mirrored = read_from_farther(held);
   EXPECT_GT(triplet_accuracy(far, f, mirrored), triplet_accuracy(plain, f, mirrored) + 0.2)
       << "start: " << triplet_accuracy(start, f, mirrored);
   EXPECT_GT(triplet_accuracy(far, f, held), 0.9);
