@@ -55,6 +55,14 @@ void add_learn_commands(CLI::App& app, int* /*status*/) {
   pretrain->add_option("--data-weight", o->dataset_weights,
                        "sampling weight of each --data folder, in order (default: every video equally likely)");
   pretrain->add_flag("--cosine", o->cosine, "cosine learning-rate decay to 0 (default: constant)");
+  pretrain->add_option("--order-weight", o->order_weight,
+                       "weight of the temporal-order term: an anchor's features nearer to its video's anchors "
+                       "nearer in time (0: off; needs --same-video >= 3)")
+      ->capture_default_str();
+  pretrain->add_option("--order-temperature", o->order_temperature, "temperature of the temporal-order term")
+      ->capture_default_str();
+  pretrain->add_flag("--mask-same-video", o->mask_same_video,
+                     "InfoNCE does not use frames of an anchor's own video as its negatives (with --same-video > 1)");
   pretrain->add_option("--seed", o->seed, "seed")->capture_default_str();
   pretrain->add_option("--threads", o->threads, "intra-op threads")->capture_default_str();
   pretrain->add_option("--out", o->out, "backbone file to write (must not exist)")->required();
@@ -66,7 +74,7 @@ void add_learn_commands(CLI::App& app, int* /*status*/) {
     const double last = std::accumulate(r.loss.end() - static_cast<long>(tail), r.loss.end(), 0.0) / tail;
     std::printf("wrote %s: %s pre-trained on %zu unlabeled frames, %d steps, loss %.4f -> %.4f\n",
                 o->out.c_str(), o->topology.c_str(), r.frames, o->steps, r.loss.front(), last);
-    report::Series s{"InfoNCE loss", {}, r.loss, {}};
+    report::Series s{o->order_weight > 0 ? "InfoNCE + order-weight x temporal-order loss" : "InfoNCE loss", {}, r.loss, {}};
     for (std::size_t i = 0; i < r.loss.size(); ++i) s.x.push_back(static_cast<double>(i));
     fs::path png = o->out;
     png += ".loss.png";

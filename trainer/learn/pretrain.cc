@@ -40,13 +40,24 @@ torch::Tensor augment(const torch::Tensor& images, int shift, torch::Generator& 
   return out.clamp(0.0, 1.0);
 }
 
-// Symmetric InfoNCE over 2B embeddings: row i's positive is row i +- B.
-torch::Tensor info_nce(const torch::Tensor& z, double temperature) {
+// Symmetric InfoNCE over 2B embeddings: row i's positive is row i +- B. Given the B pairs'
+// videos, the frames of a row's own video other than its positive are left out of its negatives.
+torch::Tensor info_nce(const torch::Tensor& z, double temperature, const std::vector<PairIndex>* mask_videos = nullptr) {
   const long two_b = z.size(0), b = two_b / 2;
   const torch::Tensor zn = torch::nn::functional::normalize(
       z, torch::nn::functional::NormalizeFuncOptions().dim(1));
   torch::Tensor logits = zn.matmul(zn.t()) / temperature;
   logits = logits - 1e9 * torch::eye(two_b);
+  if (mask_videos != nullptr) {
+    std::vector<long> video;
+    for (long i = 0; i < two_b; ++i) video.push_back(static_cast<long>((*mask_videos)[i % b].video));
+    const torch::Tensor v = torch::tensor(video, torch::kLong);
+    const torch::Tensor same = v.unsqueeze(1).eq(v.unsqueeze(0));
+    const torch::Tensor idx = torch::arange(two_b, torch::kLong);
+    const torch::Tensor positive = idx.unsqueeze(1).eq(torch::where(idx < b, idx + b, idx - b).unsqueeze(0));
+    const torch::Tensor mask = same.logical_and(positive.logical_not()).logical_and(torch::eye(two_b).to(torch::kBool).logical_not());
+    logits = logits - 1e9 * mask.to(logits.dtype());
+  }
   const torch::Tensor idx = torch::arange(two_b, torch::kLong);
   const torch::Tensor target = torch::where(idx < b, idx + b, idx - b);
   return torch::nn::functional::cross_entropy(logits, target);
@@ -139,6 +150,38 @@ std::vector<double> video_weights_for(const std::vector<double>& dataset_weights
   return out;
 }
 
+torch::Tensor temporal_order_loss(const torch::Tensor& features, const std::vector<PairIndex>& pairs,
+                                  double temperature) {
+  if (features.dim() != 2 || features.size(0) != static_cast<long>(pairs.size()))
+    throw std::invalid_argument("pretrain: temporal_order_loss needs one feature row per pair");
+  if (!(temperature > 0)) throw std::invalid_argument("pretrain: the order temperature must be > 0");
+  // (i, nearer j, farther k) of one video.
+  std::vector<long> anchor, nearer, farther;
+  for (std::size_t i = 0; i < pairs.size(); ++i)
+    for (std::size_t j = 0; j < pairs.size(); ++j)
+      for (std::size_t k = 0; k < pairs.size(); ++k) {
+        if (i == j || i == k || j == k || pairs[j].video != pairs[i].video || pairs[k].video != pairs[i].video)
+          continue;
+        if (std::abs(pairs[j].anchor - pairs[i].anchor) < std::abs(pairs[k].anchor - pairs[i].anchor)) {
+          anchor.push_back(static_cast<long>(i));
+          nearer.push_back(static_cast<long>(j));
+          farther.push_back(static_cast<long>(k));
+        }
+      }
+  if (anchor.empty()) return {};
+  const torch::Tensor mean = features.mean(0, true);
+  const torch::Tensor std = features.std(0, /*unbiased=*/false, true) + 1e-6;
+  const torch::Tensor z = torch::nn::functional::normalize(
+      (features - mean) / std, torch::nn::functional::NormalizeFuncOptions().dim(1));
+  const torch::Tensor similarity = z.matmul(z.t());
+  const auto index = [](const std::vector<long>& v) { return torch::tensor(v, torch::kLong); };
+  const torch::Tensor flat = similarity.reshape({-1});
+  const long n = features.size(0);
+  const torch::Tensor near_sim = flat.index_select(0, index(anchor) * n + index(nearer));
+  const torch::Tensor far_sim = flat.index_select(0, index(anchor) * n + index(farther));
+  return torch::nn::functional::softplus((far_sim - near_sim) / temperature).mean();
+}
+
 double learning_rate_at(double base, int step, int steps, bool cosine) {
   if (!cosine || steps <= 0) return base;
   return base * 0.5 * (1.0 + std::cos(M_PI * static_cast<double>(step) / steps));
@@ -148,6 +191,13 @@ PretrainResult pretrain(const PretrainOptions& o) {
   if (o.datasets.empty()) throw std::invalid_argument("pretrain: give at least one --data folder");
   if (o.steps < 1 || o.batch < 2) throw std::invalid_argument("pretrain: need steps >= 1, batch >= 2");
   if (o.same_video < 1) throw std::invalid_argument("pretrain: need same_video >= 1");
+  if (!(o.order_weight >= 0) || !std::isfinite(o.order_weight))
+    throw std::invalid_argument("pretrain: the order weight must be finite and >= 0");
+  if (o.order_weight > 0 && o.same_video < 3)
+    throw std::invalid_argument("pretrain: the temporal-order term compares anchors of one video; it needs "
+                                "--same-video >= 3");
+  if (o.order_weight > 0 && !(o.order_temperature > 0))
+    throw std::invalid_argument("pretrain: the order temperature must be > 0");
   if (o.out.empty()) throw std::invalid_argument("pretrain: --out is required");
   if (fs::exists(o.out)) throw std::runtime_error(o.out.string() + ": already exists; nothing was written");
   torch::set_num_threads(o.threads);
@@ -192,13 +242,20 @@ PretrainResult pretrain(const PretrainOptions& o) {
       static_cast<torch::optim::AdamOptions&>(optimizer.param_groups()[0].options())
           .lr(learning_rate_at(o.learning_rate, step, o.steps, true));
     std::vector<torch::Tensor> first, second;
-    for (const PairIndex& p : sample_pairs(lengths, o.batch, o.max_offset, o.same_video, rng, weights)) {
+    const std::vector<PairIndex> pairs = sample_pairs(lengths, o.batch, o.max_offset, o.same_video, rng, weights);
+    for (const PairIndex& p : pairs) {
       first.push_back(videos[p.video].frames[p.anchor]);
       second.push_back(videos[p.video].frames[p.positive]);
     }
     const torch::Tensor images =
         augment(torch::cat({torch::stack(first), torch::stack(second)}, 0), o.shift_pixels, gen);
-    const torch::Tensor loss = info_nce(projection->forward(backbone->forward(images)), o.temperature);
+    const torch::Tensor features = backbone->forward(images);
+    torch::Tensor loss = info_nce(projection->forward(features), o.temperature, o.mask_same_video ? &pairs : nullptr);
+    if (o.order_weight > 0) {
+      const torch::Tensor order =
+          temporal_order_loss(features.narrow(0, 0, static_cast<long>(pairs.size())), pairs, o.order_temperature);
+      if (order.defined()) loss = loss + o.order_weight * order;
+    }
     const double value = loss.item<double>();
     if (!std::isfinite(value))
       throw std::runtime_error("pretrain: loss is not finite at step " + std::to_string(step));

@@ -13,11 +13,14 @@
 /// time distance: the features must encode what changes within an episode, not only which
 /// episode it is); `cosine` decays the learning rate to 0 over the steps; `dataset_weights`
 /// (one per dataset) draws a dataset by weight and then one of its videos, so a large dataset
-/// added to the mix does not take the others' share of the steps.
+/// added to the mix does not take the others' share of the steps; `order_weight` > 0 adds the
+/// temporal-order term (`temporal_order_loss`, below) on the anchors of each such group.
 #include <cstdint>
 #include <filesystem>
 #include <string>
 #include <vector>
+
+#include <torch/torch.h>
 
 #include "shared/random/rng.h"
 
@@ -37,6 +40,12 @@ struct PretrainOptions {
   /// Empty: every training video equally likely (the original recipe). Else one weight >= 0 per
   /// dataset: a pair's video is drawn from dataset d with probability w_d / sum(w).
   std::vector<double> dataset_weights;
+  /// Weight of the temporal-order term (0: off, the original recipe). Needs same_video >= 3.
+  double order_weight = 0;
+  double order_temperature = 0.1;
+  /// InfoNCE leaves the other frames of an anchor's own video out of its negatives (with
+  /// same_video > 1 they are otherwise hard negatives; the order term can then rank them instead).
+  bool mask_same_video = false;
   std::uint64_t seed = 0;
   int threads = 2;           ///< intra-op threads (results are deterministic per thread count)
   std::filesystem::path out;
@@ -71,6 +80,16 @@ void check_dataset_weights(const std::vector<double>& dataset_weights, std::size
 /// or not finite, all are 0, or a weighted dataset has no usable video.
 std::vector<double> video_weights_for(const std::vector<double>& dataset_weights,
                                       const std::vector<std::size_t>& videos);
+
+/// The temporal-order term: within each group of anchors drawn from one video, an anchor's
+/// features are more similar to the group's anchors nearer to it in time than to those farther.
+/// `features` (one row per pair, the anchors' backbone features) are standardised over the rows
+/// (mean and standard deviation per feature), and for every anchor i and two others j, k of its
+/// video with |t_j - t_i| < |t_k - t_i| the term is softplus((cos(i, k) - cos(i, j)) / temperature),
+/// averaged over all such (i, j, k). Unlabeled: only the frames' times within their videos are
+/// read. An undefined tensor when no group has three anchors at distinct distances.
+torch::Tensor temporal_order_loss(const torch::Tensor& features, const std::vector<PairIndex>& pairs,
+                                  double temperature);
 
 /// Learning rate at `step` of `steps`: `base`, or with `cosine` base * (1 + cos(pi step/steps)) / 2.
 double learning_rate_at(double base, int step, int steps, bool cosine);

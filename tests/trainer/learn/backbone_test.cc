@@ -293,6 +293,80 @@ TEST(Pretrain, DatasetWeightsNeedOnePerDatasetAndWriteNothingOtherwise) {
   EXPECT_TRUE(fs::exists(o.out));
 }
 
+TEST(Pretrain, TemporalOrderTermHandComputed) {
+  // One video, anchors at t = 0, 10, 30, and an anchor of another video that is never compared.
+  const std::vector<PairIndex> pairs = {{0, 0, 1}, {0, 10, 11}, {0, 30, 29}, {1, 5, 6}};
+  const torch::Tensor f = torch::tensor({1.0, 0.0, 2.0, 1.0, 0.0, 3.0, 1.0, 1.0}, torch::kDouble).reshape({4, 2});
+  const double tau = 0.5;
+  // Standardised per column over the 4 rows (population std), then unit rows.
+  const torch::Tensor mean = f.mean(0, true), sd = f.std(0, false, true) + 1e-6;
+  const torch::Tensor z = torch::nn::functional::normalize((f - mean) / sd,
+                                                           torch::nn::functional::NormalizeFuncOptions().dim(1));
+  const auto cos = [&](int a, int b) { return (z[a] * z[b]).sum().item<double>(); };
+  const auto sp = [](double x) { return std::log1p(std::exp(x)); };
+  // (i, nearer, farther): 0: (1, 2); 1: (0, 2) [|0-10| = 10 < 20]; 2: (1, 0) [20 < 30].
+  const double expected =
+      (sp((cos(0, 2) - cos(0, 1)) / tau) + sp((cos(1, 2) - cos(1, 0)) / tau) + sp((cos(2, 0) - cos(2, 1)) / tau)) / 3;
+  EXPECT_NEAR(temporal_order_loss(f, pairs, tau).item<double>(), expected, 1e-9);
+  // Rows ordered along the video's time make the term small; reversed, large.
+  const torch::Tensor along = torch::tensor({0.0, 1.0, 1.0, 0.8, 3.0, -0.5, -2.0, 0.0}, torch::kDouble).reshape({4, 2});
+  const torch::Tensor against = torch::tensor({3.0, -0.5, 1.0, 0.8, 0.0, 1.0, -2.0, 0.0}, torch::kDouble).reshape({4, 2});
+  EXPECT_LT(temporal_order_loss(along, pairs, tau).item<double>(),
+            temporal_order_loss(against, pairs, tau).item<double>());
+  // Ties in time distance and groups of two give nothing to compare.
+  EXPECT_FALSE(temporal_order_loss(f, {{0, 5, 6}, {0, 5, 4}, {0, 5, 6}, {1, 5, 6}}, tau).defined());
+  EXPECT_FALSE(temporal_order_loss(f.narrow(0, 0, 2), {{0, 0, 1}, {0, 10, 11}}, tau).defined());
+  EXPECT_THROW(temporal_order_loss(f, {{0, 0, 1}}, tau), std::invalid_argument);
+  EXPECT_THROW(temporal_order_loss(f, pairs, 0.0), std::invalid_argument);
+}
+
+TEST(Pretrain, TemporalOrderTermIsOffByDefaultAndNeedsGroups) {
+  TempDir tmp;
+  PretrainOptions o;
+  o.datasets = {tiny_dataset(tmp)};
+  o.steps = 4;
+  o.batch = 6;
+  o.threads = 1;
+  o.progress = false;
+  o.same_video = 3;
+  o.max_offset = 1;  // anchors 3 frames apart fit three to a video of 8
+  o.out = tmp / "off.pt";
+  const PretrainResult off = pretrain(o);
+  o.order_weight = 0.0;  // explicit 0 is the same run
+  o.out = tmp / "zero.pt";
+  EXPECT_EQ(pretrain(o).loss, off.loss);
+  o.order_weight = 1.0;
+  o.out = tmp / "on.pt";
+  const PretrainResult on = pretrain(o);
+  ASSERT_EQ(on.loss.size(), off.loss.size());
+  EXPECT_GT(on.loss[0], off.loss[0]) << "the first step's loss adds the (positive) order term";
+  o.same_video = 2;
+  o.out = tmp / "bad.pt";
+  EXPECT_THROW(pretrain(o), std::invalid_argument);
+  o.same_video = 3;
+  o.order_weight = -1;
+  EXPECT_THROW(pretrain(o), std::invalid_argument);
+  EXPECT_FALSE(fs::exists(o.out));
+}
+
+TEST(Pretrain, MaskSameVideoLeavesAnAnchorsOwnVideoOutOfItsNegatives) {
+  // One video: with the mask every negative is of the anchor's own video, so InfoNCE has only the
+  // positive left and its loss is 0; without it the loss is positive.
+  TempDir tmp;
+  PretrainOptions o;
+  o.datasets = {tiny_dataset(tmp, "one", 1)};
+  o.steps = 3;
+  o.batch = 4;
+  o.max_offset = 1;
+  o.threads = 1;
+  o.progress = false;
+  o.out = tmp / "plain.pt";
+  for (double l : pretrain(o).loss) EXPECT_GT(l, 0.1);
+  o.mask_same_video = true;
+  o.out = tmp / "masked.pt";
+  for (double l : pretrain(o).loss) EXPECT_LT(l, 1e-6);
+}
+
 TEST(Pretrain, CosineLearningRate) {
   EXPECT_DOUBLE_EQ(learning_rate_at(1e-3, 700, 1000, false), 1e-3);
   EXPECT_DOUBLE_EQ(learning_rate_at(1e-3, 0, 1000, true), 1e-3);
