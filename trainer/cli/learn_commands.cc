@@ -74,7 +74,8 @@ void add_learn_commands(CLI::App& app, int* /*status*/) {
     const double last = std::accumulate(r.loss.end() - static_cast<long>(tail), r.loss.end(), 0.0) / tail;
     std::printf("wrote %s: %s pre-trained on %zu unlabeled frames, %d steps, loss %.4f -> %.4f\n",
                 o->out.c_str(), o->topology.c_str(), r.frames, o->steps, r.loss.front(), last);
-    report::Series s{o->order_weight > 0 ? "InfoNCE + order-weight x temporal-order loss" : "InfoNCE loss", {}, r.loss, {}};
+    const char* label = o->order_weight > 0 ? "InfoNCE + order-weight x temporal-order loss" : "InfoNCE loss";
+    report::Series s{label, {}, r.loss, {}};
     for (std::size_t i = 0; i < r.loss.size(); ++i) s.x.push_back(static_cast<double>(i));
     fs::path png = o->out;
     png += ".loss.png";

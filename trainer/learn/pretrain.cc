@@ -42,24 +42,24 @@ torch::Tensor augment(const torch::Tensor& images, int shift, torch::Generator& 
 
 // Symmetric InfoNCE over 2B embeddings: row i's positive is row i +- B. Given the B pairs'
 // videos, the frames of a row's own video other than its positive are left out of its negatives.
-torch::Tensor info_nce(const torch::Tensor& z, double temperature, const std::vector<PairIndex>* mask_videos = nullptr) {
+torch::Tensor info_nce(const torch::Tensor& z, double temperature,
+                       const std::vector<PairIndex>* mask_videos = nullptr) {
   const long two_b = z.size(0), b = two_b / 2;
   const torch::Tensor zn = torch::nn::functional::normalize(
       z, torch::nn::functional::NormalizeFuncOptions().dim(1));
   torch::Tensor logits = zn.matmul(zn.t()) / temperature;
   logits = logits - 1e9 * torch::eye(two_b);
+  const torch::Tensor idx = torch::arange(two_b, torch::kLong);
+  const torch::Tensor target = torch::where(idx < b, idx + b, idx - b);
   if (mask_videos != nullptr) {
     std::vector<long> video;
     for (long i = 0; i < two_b; ++i) video.push_back(static_cast<long>((*mask_videos)[i % b].video));
     const torch::Tensor v = torch::tensor(video, torch::kLong);
-    const torch::Tensor same = v.unsqueeze(1).eq(v.unsqueeze(0));
-    const torch::Tensor idx = torch::arange(two_b, torch::kLong);
-    const torch::Tensor positive = idx.unsqueeze(1).eq(torch::where(idx < b, idx + b, idx - b).unsqueeze(0));
-    const torch::Tensor mask = same.logical_and(positive.logical_not()).logical_and(torch::eye(two_b).to(torch::kBool).logical_not());
-    logits = logits - 1e9 * mask.to(logits.dtype());
+    const torch::Tensor same_video = v.unsqueeze(1).eq(v.unsqueeze(0));
+    const torch::Tensor own_or_positive =
+        idx.unsqueeze(1).eq(idx.unsqueeze(0)) | idx.unsqueeze(1).eq(target.unsqueeze(0));
+    logits = logits - 1e9 * (same_video & ~own_or_positive).to(logits.dtype());
   }
-  const torch::Tensor idx = torch::arange(two_b, torch::kLong);
-  const torch::Tensor target = torch::where(idx < b, idx + b, idx - b);
   return torch::nn::functional::cross_entropy(logits, target);
 }
 
@@ -170,9 +170,9 @@ torch::Tensor temporal_order_loss(const torch::Tensor& features, const std::vect
       }
   if (anchor.empty()) return {};
   const torch::Tensor mean = features.mean(0, true);
-  const torch::Tensor std = features.std(0, /*unbiased=*/false, true) + 1e-6;
+  const torch::Tensor sd = features.std(0, /*unbiased=*/false, true) + 1e-6;
   const torch::Tensor z = torch::nn::functional::normalize(
-      (features - mean) / std, torch::nn::functional::NormalizeFuncOptions().dim(1));
+      (features - mean) / sd, torch::nn::functional::NormalizeFuncOptions().dim(1));
   const torch::Tensor similarity = z.matmul(z.t());
   const auto index = [](const std::vector<long>& v) { return torch::tensor(v, torch::kLong); };
   const torch::Tensor flat = similarity.reshape({-1});

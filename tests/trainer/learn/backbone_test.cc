@@ -309,8 +309,9 @@ TEST(Pretrain, TemporalOrderTermHandComputed) {
       (sp((cos(0, 2) - cos(0, 1)) / tau) + sp((cos(1, 2) - cos(1, 0)) / tau) + sp((cos(2, 0) - cos(2, 1)) / tau)) / 3;
   EXPECT_NEAR(temporal_order_loss(f, pairs, tau).item<double>(), expected, 1e-9);
   // Rows ordered along the video's time make the term small; reversed, large.
-  const torch::Tensor along = torch::tensor({0.0, 1.0, 1.0, 0.8, 3.0, -0.5, -2.0, 0.0}, torch::kDouble).reshape({4, 2});
-  const torch::Tensor against = torch::tensor({3.0, -0.5, 1.0, 0.8, 0.0, 1.0, -2.0, 0.0}, torch::kDouble).reshape({4, 2});
+  const auto rows = [](std::vector<double> v) { return torch::tensor(v, torch::kDouble).reshape({4, 2}); };
+  const torch::Tensor along = rows({0.0, 1.0, 1.0, 0.8, 3.0, -0.5, -2.0, 0.0});
+  const torch::Tensor against = rows({3.0, -0.5, 1.0, 0.8, 0.0, 1.0, -2.0, 0.0});
   EXPECT_LT(temporal_order_loss(along, pairs, tau).item<double>(),
             temporal_order_loss(against, pairs, tau).item<double>());
   // Ties in time distance and groups of two give nothing to compare.
