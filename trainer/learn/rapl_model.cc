@@ -272,12 +272,11 @@ void check_finite(const DatasetFeatures& f) {
 }
 
 void check_triplets(const DatasetFeatures& f, const std::vector<prefs::Triplet>& ts) {
+  if (const auto missing = prefs::first_missing_episode(ts, f.manifest))
+    throw std::runtime_error("triplet " + std::to_string(missing->first + 1) + ": episode '" + missing->second +
+                             "' is not in the dataset");
   for (std::size_t i = 0; i < ts.size(); ++i) {
     const prefs::Triplet& t = ts[i];
-    for (const auto* id : {&t.anchor, &t.closer, &t.farther})
-      if (f.manifest.find(*id) == nullptr)
-        throw std::runtime_error("triplet " + std::to_string(i + 1) + ": episode '" + *id +
-                                 "' is not in the dataset");
     // The file reader refuses these; triplets built in memory are checked here.
     if (!t.names_three_episodes())
       throw std::runtime_error("triplet " + std::to_string(i + 1) + " (" + t.anchor + ", " + t.closer + ", " +

@@ -91,15 +91,19 @@ std::vector<Triplet> read_preferences(const fs::path& file) {
   return out;
 }
 
+std::optional<std::pair<std::size_t, std::string>> first_missing_episode(const std::vector<Triplet>& triplets,
+                                                                         const data::Manifest& manifest) {
+  for (std::size_t i = 0; i < triplets.size(); ++i)
+    for (const std::string* id : {&triplets[i].anchor, &triplets[i].closer, &triplets[i].farther})
+      if (manifest.find(*id) == nullptr) return std::make_pair(i, *id);
+  return std::nullopt;
+}
+
 void check_against(const std::vector<Triplet>& triplets, const data::Manifest& manifest,
                    const fs::path& file) {
-  for (std::size_t i = 0; i < triplets.size(); ++i) {
-    for (const std::string* id : {&triplets[i].anchor, &triplets[i].closer, &triplets[i].farther}) {
-      if (manifest.find(*id) == nullptr)
-        throw PreferenceError(file.string() + ":" + std::to_string(i + 1) + ": episode '" + *id +
-                              "' is not in the dataset");
-    }
-  }
+  if (const auto missing = first_missing_episode(triplets, manifest))
+    throw PreferenceError(file.string() + ":" + std::to_string(missing->first + 1) + ": episode '" +
+                          missing->second + "' is not in the dataset");
 }
 
 void write_preferences(const fs::path& file, const std::vector<Triplet>& triplets, bool append) {

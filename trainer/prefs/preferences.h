@@ -7,9 +7,11 @@
 #include <cstdint>
 #include <filesystem>
 #include <limits>
+#include <optional>
 #include <set>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "trainer/data/dataset.h"
@@ -38,6 +40,11 @@ struct Triplet {
 /// A partial last line (no newline, unparsable) is reported as such.
 /// @throws PreferenceError naming file and line.
 std::vector<Triplet> read_preferences(const std::filesystem::path& file);
+
+/// The first episode a triplet names that the dataset does not have: the triplet's index (from
+/// 0) and the episode, or nothing when every episode is there.
+std::optional<std::pair<std::size_t, std::string>> first_missing_episode(const std::vector<Triplet>& triplets,
+                                                                         const data::Manifest& manifest);
 
 /// Checks that every triplet names episodes of the dataset. @throws PreferenceError.
 void check_against(const std::vector<Triplet>& triplets, const data::Manifest& manifest,
