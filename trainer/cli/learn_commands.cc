@@ -61,6 +61,8 @@ void add_learn_commands(CLI::App& app, int* /*status*/) {
       ->capture_default_str();
   pretrain->add_option("--order-temperature", o->order_temperature, "temperature of the temporal-order term")
       ->capture_default_str();
+  pretrain->add_flag("--order-on-projection", o->order_on_projection,
+                     "the temporal-order term reads InfoNCE's projection, not the backbone's features");
   pretrain->add_flag("--mask-same-video", o->mask_same_video,
                      "InfoNCE does not use frames of an anchor's own video as its negatives (with --same-video > 1)");
   pretrain->add_option("--seed", o->seed, "seed")->capture_default_str();

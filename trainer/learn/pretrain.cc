@@ -196,6 +196,8 @@ PretrainResult pretrain(const PretrainOptions& o) {
   if (o.order_weight > 0 && o.same_video < 3)
     throw std::invalid_argument("pretrain: the temporal-order term compares anchors of one video; it needs "
                                 "--same-video >= 3");
+  if (o.order_on_projection && !(o.order_weight > 0))
+    throw std::invalid_argument("pretrain: --order-on-projection moves the temporal-order term; give --order-weight > 0");
   if (o.order_weight > 0 && !(o.order_temperature > 0))
     throw std::invalid_argument("pretrain: the order temperature must be > 0");
   if (o.out.empty()) throw std::invalid_argument("pretrain: --out is required");
@@ -250,10 +252,12 @@ PretrainResult pretrain(const PretrainOptions& o) {
     const torch::Tensor images =
         augment(torch::cat({torch::stack(first), torch::stack(second)}, 0), o.shift_pixels, gen);
     const torch::Tensor features = backbone->forward(images);
-    torch::Tensor loss = info_nce(projection->forward(features), o.temperature, o.mask_same_video ? &pairs : nullptr);
+    const torch::Tensor projected = projection->forward(features);
+    torch::Tensor loss = info_nce(projected, o.temperature, o.mask_same_video ? &pairs : nullptr);
     if (o.order_weight > 0) {
+      const torch::Tensor& ordered = o.order_on_projection ? projected : features;
       const torch::Tensor order =
-          temporal_order_loss(features.narrow(0, 0, static_cast<long>(pairs.size())), pairs, o.order_temperature);
+          temporal_order_loss(ordered.narrow(0, 0, static_cast<long>(pairs.size())), pairs, o.order_temperature);
       if (order.defined()) loss = loss + o.order_weight * order;
     }
     const double value = loss.item<double>();

@@ -43,6 +43,9 @@ struct PretrainOptions {
   /// Weight of the temporal-order term (0: off, the original recipe). Needs same_video >= 3.
   double order_weight = 0;
   double order_temperature = 0.1;
+  /// The order term reads the projection InfoNCE reads (64-d) instead of the backbone's features,
+  /// so that the backbone need not put the videos' time order first in its own geometry.
+  bool order_on_projection = false;
   /// InfoNCE leaves the other frames of an anchor's own video out of its negatives (with
   /// same_video > 1 they are otherwise hard negatives; the order term can then rank them instead).
   bool mask_same_video = false;

@@ -341,6 +341,18 @@ TEST(Pretrain, TemporalOrderTermIsOffByDefaultAndNeedsGroups) {
   const PretrainResult on = pretrain(o);
   ASSERT_EQ(on.loss.size(), off.loss.size());
   EXPECT_GT(on.loss[0], off.loss[0]) << "the first step's loss adds the (positive) order term";
+  // On the projection: the same first batch and InfoNCE, the order term read from other rows.
+  o.order_on_projection = true;
+  o.out = tmp / "projected.pt";
+  const PretrainResult projected = pretrain(o);
+  EXPECT_GT(projected.loss[0], off.loss[0]);
+  EXPECT_NE(projected.loss[0], on.loss[0]);
+  o.order_weight = 0.0;  // moving a term that is off is refused
+  o.out = tmp / "nothing.pt";
+  EXPECT_THROW(pretrain(o), std::invalid_argument);
+  EXPECT_FALSE(fs::exists(o.out));
+  o.order_on_projection = false;
+  o.order_weight = 1.0;
   o.same_video = 2;
   o.out = tmp / "bad.pt";
   EXPECT_THROW(pretrain(o), std::invalid_argument);
