@@ -61,6 +61,10 @@ void add_learn_commands(CLI::App& app, int* /*status*/) {
       ->capture_default_str();
   pretrain->add_option("--order-temperature", o->order_temperature, "temperature of the temporal-order term")
       ->capture_default_str();
+  pretrain->add_option("--grouped-anchors", o->grouped_anchors,
+                       "how many of the batch's anchors --same-video draws in groups; the rest one per video "
+                       "(0: all)")
+      ->capture_default_str();
   pretrain->add_flag("--order-on-projection", o->order_on_projection,
                      "the temporal-order term reads InfoNCE's projection, not the backbone's features");
   pretrain->add_flag("--mask-same-video", o->mask_same_video,

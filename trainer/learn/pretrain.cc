@@ -100,9 +100,11 @@ long anchor_apart(const std::vector<PairIndex>& group, long length, long gap, Rn
 }  // namespace
 
 std::vector<PairIndex> sample_pairs(const std::vector<long>& lengths, int batch, int max_offset,
-                                    int same_video, Rng& rng, const std::vector<double>& video_weights) {
-  if (lengths.empty() || same_video < 1 || max_offset < 1)
-    throw std::invalid_argument("pretrain: need videos, same_video >= 1 and max_offset >= 1");
+                                    int same_video, Rng& rng, const std::vector<double>& video_weights,
+                                    int grouped_anchors) {
+  if (lengths.empty() || same_video < 1 || max_offset < 1 || grouped_anchors < 0)
+    throw std::invalid_argument("pretrain: need videos, same_video >= 1, max_offset >= 1 and grouped_anchors >= 0");
+  const int grouped = grouped_anchors == 0 ? batch : std::min(grouped_anchors, batch);
   std::vector<double> cumulative;
   if (!video_weights.empty()) {
     if (video_weights.size() != lengths.size())
@@ -120,7 +122,9 @@ std::vector<PairIndex> sample_pairs(const std::vector<long>& lengths, int batch,
   while (static_cast<int>(pairs.size()) < batch) {
     const std::size_t v = draw_video();
     std::vector<PairIndex> group;
-    for (int k = 0; k < same_video && static_cast<int>(pairs.size() + group.size()) < batch; ++k) {
+    const bool in_groups = static_cast<int>(pairs.size()) < grouped;
+    const int limit = in_groups ? grouped : batch;
+    for (int k = 0; k < (in_groups ? same_video : 1) && static_cast<int>(pairs.size() + group.size()) < limit; ++k) {
       const long t = anchor_apart(group, lengths[v], 2L * max_offset + 1, rng);
       group.push_back({v, t, positive_of(t, lengths[v], max_offset, rng)});
     }
@@ -191,6 +195,11 @@ PretrainResult pretrain(const PretrainOptions& o) {
   if (o.datasets.empty()) throw std::invalid_argument("pretrain: give at least one --data folder");
   if (o.steps < 1 || o.batch < 2) throw std::invalid_argument("pretrain: need steps >= 1, batch >= 2");
   if (o.same_video < 1) throw std::invalid_argument("pretrain: need same_video >= 1");
+  if (o.grouped_anchors < 0 || o.grouped_anchors > o.batch)
+    throw std::invalid_argument("pretrain: --grouped-anchors must be between 0 (all) and --batch");
+  if (o.grouped_anchors > 0 && o.same_video < 2)
+    throw std::invalid_argument("pretrain: --grouped-anchors sets how many anchors --same-video groups; give "
+                                "--same-video >= 2");
   if (!(o.order_weight >= 0) || !std::isfinite(o.order_weight))
     throw std::invalid_argument("pretrain: the order weight must be finite and >= 0");
   if (o.order_weight > 0 && o.same_video < 3)
@@ -244,7 +253,8 @@ PretrainResult pretrain(const PretrainOptions& o) {
       static_cast<torch::optim::AdamOptions&>(optimizer.param_groups()[0].options())
           .lr(learning_rate_at(o.learning_rate, step, o.steps, true));
     std::vector<torch::Tensor> first, second;
-    const std::vector<PairIndex> pairs = sample_pairs(lengths, o.batch, o.max_offset, o.same_video, rng, weights);
+    const std::vector<PairIndex> pairs =
+        sample_pairs(lengths, o.batch, o.max_offset, o.same_video, rng, weights, o.grouped_anchors);
     for (const PairIndex& p : pairs) {
       first.push_back(videos[p.video].frames[p.anchor]);
       second.push_back(videos[p.video].frames[p.positive]);

@@ -36,6 +36,9 @@ struct PretrainOptions {
   int max_offset = 3;        ///< frames apart a positive pair may be
   int shift_pixels = 8;      ///< random translation of the augmentation
   int same_video = 1;        ///< anchors drawn per video (1: every pair from a fresh draw)
+  /// How many of the batch's anchors are drawn in those groups; the rest come one per video.
+  /// 0: all of them (the original behaviour of same_video).
+  int grouped_anchors = 0;
   bool cosine = false;       ///< cosine learning-rate decay to 0 (false: constant)
   /// Empty: every training video equally likely (the original recipe). Else one weight >= 0 per
   /// dataset: a pair's video is drawn from dataset d with probability w_d / sum(w).
@@ -67,12 +70,14 @@ struct PairIndex {
 };
 
 /// The `batch` pairs of one step over videos of the given lengths (each > max_offset), drawn
-/// from `rng` in groups of `same_video` anchors per video (see PretrainOptions). A group's
-/// video is drawn uniformly, or, given `video_weights` (one >= 0 per video, not all 0), with
-/// probability proportional to its weight. With same_video = 1 and no weights the draws are
+/// from `rng` in groups of `same_video` anchors per video (see PretrainOptions); with
+/// `grouped_anchors` > 0 only the first that many are grouped and the rest drawn one per video.
+/// A group's video is drawn uniformly, or, given `video_weights` (one >= 0 per video, not all 0),
+/// with probability proportional to its weight. With same_video = 1 and no weights the draws are
 /// those of the original recipe.
 std::vector<PairIndex> sample_pairs(const std::vector<long>& lengths, int batch, int max_offset,
-                                    int same_video, Rng& rng, const std::vector<double>& video_weights = {});
+                                    int same_video, Rng& rng, const std::vector<double>& video_weights = {},
+                                    int grouped_anchors = 0);
 
 /// @throws std::invalid_argument unless there is one weight per dataset, each finite and >= 0,
 /// not all 0.

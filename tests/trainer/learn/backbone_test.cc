@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <set>
 #include <opencv2/imgproc.hpp>
 
 #include "tests/support/temp_dir.h"
@@ -244,6 +245,35 @@ TEST(Pretrain, SameVideoAnchorsAreHardNegativesFarApart) {
   EXPECT_THROW(sample_pairs(lengths, 8, 3, 0, rng), std::invalid_argument);
 }
 
+TEST(Pretrain, GroupedAnchorsGroupOnlyTheFirstOfTheBatch) {
+  const std::vector<long> lengths(500, 60);
+  Rng a(5), b(5);
+  EXPECT_EQ(sample_pairs(lengths, 30, 3, 4, a, {}, 0).front().anchor,
+            sample_pairs(lengths, 30, 3, 4, b, {}, 30).front().anchor);
+  for (int trial = 0; trial < 10; ++trial) {
+    const std::vector<PairIndex> x = sample_pairs(lengths, 30, 3, 4, a, {}, 0);
+    const std::vector<PairIndex> y = sample_pairs(lengths, 30, 3, 4, b, {}, 30);
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      EXPECT_EQ(x[i].video, y[i].video) << "grouping the whole batch is the default";
+      EXPECT_EQ(x[i].anchor, y[i].anchor);
+    }
+  }
+  Rng rng(7);
+  for (int trial = 0; trial < 10; ++trial) {
+    const std::vector<PairIndex> pairs = sample_pairs(lengths, 30, 3, 4, rng, {}, 10);
+    ASSERT_EQ(pairs.size(), 30u);
+    // Groups of 4, 4 and (cut to 10) 2 anchors, then 20 from one draw each.
+    for (std::size_t i : {1, 2, 3}) EXPECT_EQ(pairs[i].video, pairs[0].video);
+    for (std::size_t i : {5, 6, 7}) EXPECT_EQ(pairs[i].video, pairs[4].video);
+    EXPECT_EQ(pairs[9].video, pairs[8].video);
+    std::set<std::size_t> singles;
+    for (std::size_t i = 10; i < pairs.size(); ++i) singles.insert(pairs[i].video);
+    // Grouped in fours, the 20 would show at most 5 videos.
+    EXPECT_GE(singles.size(), 15u) << "500 videos: the singles' draws rarely repeat";
+  }
+  EXPECT_THROW(sample_pairs(lengths, 8, 3, 4, rng, {}, -1), std::invalid_argument);
+}
+
 TEST(Pretrain, DatasetWeightsSetEachDatasetsShare) {
   // Dataset 1 has 2 videos, dataset 2 has 4: with weights 1 and 3 each of the first gets 1/2 and
   // each of the second 3/4 (unnormalised), so the datasets get 1/4 and 3/4 of the pairs.
@@ -358,6 +388,13 @@ TEST(Pretrain, TemporalOrderTermIsOffByDefaultAndNeedsGroups) {
   EXPECT_THROW(pretrain(o), std::invalid_argument);
   o.same_video = 3;
   o.order_weight = -1;
+  EXPECT_THROW(pretrain(o), std::invalid_argument);
+  o.order_weight = 1.0;
+  o.grouped_anchors = 7;  // more than the batch
+  EXPECT_THROW(pretrain(o), std::invalid_argument);
+  o.order_weight = 0.0;
+  o.same_video = 1;
+  o.grouped_anchors = 3;  // grouping without groups
   EXPECT_THROW(pretrain(o), std::invalid_argument);
   EXPECT_FALSE(fs::exists(o.out));
 }
