@@ -206,7 +206,8 @@ PretrainResult pretrain(const PretrainOptions& o) {
     throw std::invalid_argument("pretrain: the temporal-order term compares anchors of one video; it needs "
                                 "--same-video >= 3");
   if (o.order_on_projection && !(o.order_weight > 0))
-    throw std::invalid_argument("pretrain: --order-on-projection moves the temporal-order term; give --order-weight > 0");
+    throw std::invalid_argument(
+        "pretrain: --order-on-projection moves the temporal-order term; give --order-weight > 0");
   if (o.order_weight > 0 && !(o.order_temperature > 0))
     throw std::invalid_argument("pretrain: the order temperature must be > 0");
   if (o.out.empty()) throw std::invalid_argument("pretrain: --out is required");
