@@ -122,9 +122,9 @@ std::vector<PairIndex> sample_pairs(const std::vector<long>& lengths, int batch,
   while (static_cast<int>(pairs.size()) < batch) {
     const std::size_t v = draw_video();
     std::vector<PairIndex> group;
-    const bool in_groups = static_cast<int>(pairs.size()) < grouped;
-    const int limit = in_groups ? grouped : batch;
-    for (int k = 0; k < (in_groups ? same_video : 1) && static_cast<int>(pairs.size() + group.size()) < limit; ++k) {
+    const int drawn = static_cast<int>(pairs.size());
+    const int size = drawn < grouped ? std::min(same_video, grouped - drawn) : 1;  // the last group is cut
+    for (int k = 0; k < size; ++k) {
       const long t = anchor_apart(group, lengths[v], 2L * max_offset + 1, rng);
       group.push_back({v, t, positive_of(t, lengths[v], max_offset, rng)});
     }
