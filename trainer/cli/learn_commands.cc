@@ -57,13 +57,19 @@ void add_learn_commands(CLI::App& app, int* /*status*/) {
   pretrain->add_flag("--cosine", o->cosine, "cosine learning-rate decay to 0 (default: constant)");
   pretrain->add_option("--order-weight", o->order_weight,
                        "weight of the temporal-order term: an anchor's features nearer to its video's anchors "
-                       "nearer in time (0: off; needs --same-video >= 3)")
+                       "nearer in time (0: off; needs --same-video >= 3 or --order-frames)")
       ->capture_default_str();
   pretrain->add_option("--order-temperature", o->order_temperature, "temperature of the temporal-order term")
       ->capture_default_str();
   pretrain->add_option("--grouped-anchors", o->grouped_anchors,
                        "how many of the batch's anchors --same-video draws in groups; the rest one per video "
                        "(0: all)")
+      ->capture_default_str();
+  pretrain->add_option("--order-frames", o->order_frames,
+                       "frames per step for the temporal-order term alone, in groups of --order-group per video; "
+                       "InfoNCE does not read them (0: the term reads the --same-video groups)")
+      ->capture_default_str();
+  pretrain->add_option("--order-group", o->order_group, "frames per video of the --order-frames set")
       ->capture_default_str();
   pretrain->add_flag("--order-on-projection", o->order_on_projection,
                      "the temporal-order term reads InfoNCE's projection, not the backbone's features");

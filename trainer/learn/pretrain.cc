@@ -202,9 +202,16 @@ PretrainResult pretrain(const PretrainOptions& o) {
                                 "--same-video >= 2");
   if (!(o.order_weight >= 0) || !std::isfinite(o.order_weight))
     throw std::invalid_argument("pretrain: the order weight must be finite and >= 0");
-  if (o.order_weight > 0 && o.same_video < 3)
+  if (o.order_frames < 0) throw std::invalid_argument("pretrain: --order-frames must be >= 0");
+  if (o.order_frames > 0 && !(o.order_weight > 0))
+    throw std::invalid_argument("pretrain: --order-frames draws frames for the temporal-order term; give "
+                                "--order-weight > 0");
+  if (o.order_frames > 0 && (o.order_group < 3 || o.order_group > o.order_frames))
+    throw std::invalid_argument("pretrain: the order term compares three or more frames of one video; need "
+                                "3 <= --order-group <= --order-frames");
+  if (o.order_weight > 0 && o.order_frames == 0 && o.same_video < 3)
     throw std::invalid_argument("pretrain: the temporal-order term compares anchors of one video; it needs "
-                                "--same-video >= 3");
+                                "--same-video >= 3 (or frames of its own, --order-frames)");
   if (o.order_on_projection && !(o.order_weight > 0))
     throw std::invalid_argument(
         "pretrain: --order-on-projection moves the temporal-order term; give --order-weight > 0");
@@ -248,6 +255,9 @@ PretrainResult pretrain(const PretrainOptions& o) {
   std::vector<long> lengths;
   for (const auto& v : videos) lengths.push_back(v.frames.size(0));
   Rng rng(o.seed);
+  // The order set's own streams: InfoNCE's draws and augmentations stay those of the run without it.
+  Rng order_rng = rng.fork(1);
+  auto order_gen = at::make_generator<at::CPUGeneratorImpl>(mix_seed(o.seed, 1));
   cli::Progress bar("pretrain", static_cast<std::size_t>(o.steps), "steps");
   for (int step = 0; step < o.steps; ++step) {
     if (o.cosine)
@@ -260,15 +270,28 @@ PretrainResult pretrain(const PretrainOptions& o) {
       first.push_back(videos[p.video].frames[p.anchor]);
       second.push_back(videos[p.video].frames[p.positive]);
     }
-    const torch::Tensor images =
+    torch::Tensor images =
         augment(torch::cat({torch::stack(first), torch::stack(second)}, 0), o.shift_pixels, gen);
+    const long paired = images.size(0);
+    // The order term's frames: the InfoNCE anchors, or a set of their own after the pairs' images.
+    std::vector<PairIndex> ordered_pairs = pairs;
+    long ordered_from = 0;
+    if (o.order_frames > 0) {
+      ordered_pairs = sample_pairs(lengths, o.order_frames, o.max_offset, o.order_group, order_rng, weights);
+      std::vector<torch::Tensor> own;
+      for (const PairIndex& p : ordered_pairs) own.push_back(videos[p.video].frames[p.anchor]);
+      images = torch::cat({images, augment(torch::stack(own), o.shift_pixels, order_gen)}, 0);
+      ordered_from = paired;
+    }
     const torch::Tensor features = backbone->forward(images);
     const torch::Tensor projected = projection->forward(features);
-    torch::Tensor loss = info_nce(projected, o.temperature, o.mask_same_video ? &pairs : nullptr);
+    torch::Tensor loss =
+        info_nce(projected.narrow(0, 0, paired), o.temperature, o.mask_same_video ? &pairs : nullptr);
     if (o.order_weight > 0) {
       const torch::Tensor& ordered = o.order_on_projection ? projected : features;
-      const torch::Tensor order =
-          temporal_order_loss(ordered.narrow(0, 0, static_cast<long>(pairs.size())), pairs, o.order_temperature);
+      const torch::Tensor order = temporal_order_loss(
+          ordered.narrow(0, ordered_from, static_cast<long>(ordered_pairs.size())), ordered_pairs,
+          o.order_temperature);
       if (order.defined()) loss = loss + o.order_weight * order;
     }
     const double value = loss.item<double>();

@@ -14,7 +14,8 @@
 /// episode it is); `cosine` decays the learning rate to 0 over the steps; `dataset_weights`
 /// (one per dataset) draws a dataset by weight and then one of its videos, so a large dataset
 /// added to the mix does not take the others' share of the steps; `order_weight` > 0 adds the
-/// temporal-order term (`temporal_order_loss`, below) on the anchors of each such group.
+/// temporal-order term (`temporal_order_loss`, below) on the anchors of each such group, or, with
+/// `order_frames` > 0, on a set of frames of its own that InfoNCE never sees.
 #include <cstdint>
 #include <filesystem>
 #include <string>
@@ -43,8 +44,16 @@ struct PretrainOptions {
   /// Empty: every training video equally likely (the original recipe). Else one weight >= 0 per
   /// dataset: a pair's video is drawn from dataset d with probability w_d / sum(w).
   std::vector<double> dataset_weights;
-  /// Weight of the temporal-order term (0: off, the original recipe). Needs same_video >= 3.
+  /// Weight of the temporal-order term (0: off, the original recipe). Needs same_video >= 3, or
+  /// order_frames > 0.
   double order_weight = 0;
+  /// Frames per step drawn for the order term alone, in groups of `order_group` per video (0: the
+  /// term reads the InfoNCE anchors' groups). They pass through the backbone with the InfoNCE
+  /// images (one forward, so batch normalisation sees them all) but InfoNCE does not read them,
+  /// and they are drawn and augmented from generators of their own: InfoNCE's pairs and
+  /// augmentations are those of the run without them.
+  int order_frames = 0;
+  int order_group = 4;
   double order_temperature = 0.1;
   /// The order term reads the projection InfoNCE reads (64-d) instead of the backbone's features,
   /// so that the backbone need not put the videos' time order first in its own geometry.

@@ -399,6 +399,53 @@ TEST(Pretrain, TemporalOrderTermIsOffByDefaultAndNeedsGroups) {
   EXPECT_FALSE(fs::exists(o.out));
 }
 
+TEST(Pretrain, OrderFramesGiveTheOrderTermFramesOfItsOwn) {
+  // --order-frames: the term needs no --same-video groups; its frames are drawn apart from the pairs.
+  TempDir tmp;
+  PretrainOptions o;
+  o.datasets = {tiny_dataset(tmp)};
+  o.steps = 3;
+  o.batch = 4;
+  o.threads = 1;
+  o.progress = false;
+  o.max_offset = 1;
+  o.order_weight = 1.0;
+  o.order_frames = 6;
+  o.order_group = 3;  // two videos of three frames, 3 apart in a video of 8
+  o.out = tmp / "own.pt";
+  const PretrainResult own = pretrain(o);
+  o.out = tmp / "again.pt";
+  EXPECT_EQ(pretrain(o).loss, own.loss) << "deterministic per seed";
+  // The same first forward with the term weighed ~0: the first losses differ by the (positive) term.
+  o.order_weight = 1e-12;
+  o.out = tmp / "light.pt";
+  const PretrainResult light = pretrain(o);
+  EXPECT_GT(own.loss[0], light.loss[0] + 1e-3);
+  // On the projection the first forward is the same too; the term reads other rows.
+  o.order_weight = 1.0;
+  o.order_on_projection = true;
+  o.out = tmp / "projected.pt";
+  const PretrainResult projected = pretrain(o);
+  EXPECT_GT(projected.loss[0], light.loss[0] + 1e-3);
+  EXPECT_NE(projected.loss[0], own.loss[0]);
+  o.order_on_projection = false;
+  // Refused, nothing written: no weight, groups under 3 or over the set, a negative count.
+  o.out = tmp / "nothing.pt";
+  o.order_weight = 0.0;
+  EXPECT_THROW(pretrain(o), std::invalid_argument);
+  o.order_weight = 1.0;
+  o.order_group = 2;
+  EXPECT_THROW(pretrain(o), std::invalid_argument);
+  o.order_group = 7;
+  EXPECT_THROW(pretrain(o), std::invalid_argument);
+  o.order_group = 3;
+  o.order_frames = -1;
+  EXPECT_THROW(pretrain(o), std::invalid_argument);
+  o.order_frames = 0;  // and without them the term still needs --same-video groups
+  EXPECT_THROW(pretrain(o), std::invalid_argument);
+  EXPECT_FALSE(fs::exists(o.out));
+}
+
 TEST(Pretrain, MaskSameVideoLeavesAnAnchorsOwnVideoOutOfItsNegatives) {
   // One video: with the mask every negative is of the anchor's own video, so InfoNCE has only the
   // positive left and its loss is 0; without it the loss is positive.
