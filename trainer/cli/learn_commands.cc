@@ -1,8 +1,11 @@
 // rapl pretrain | features
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <memory>
 #include <numeric>
 #include <string>
+#include <vector>
 
 #include "trainer/cli/commands.h"
 #include "trainer/data/dataset.h"
@@ -87,11 +90,26 @@ void add_learn_commands(CLI::App& app, int* /*status*/) {
     std::printf("wrote %s: %s pre-trained on %zu unlabeled frames, %d steps, loss %.4f -> %.4f\n",
                 o->out.c_str(), o->topology.c_str(), r.frames, o->steps, r.loss.front(), last);
     const char* label = o->order_weight > 0 ? "InfoNCE + order-weight x temporal-order loss" : "InfoNCE loss";
-    report::Series s{label, {}, r.loss, {}};
-    for (std::size_t i = 0; i < r.loss.size(); ++i) s.x.push_back(static_cast<double>(i));
+    std::vector<report::Series> series{{label, {}, r.loss, {}}};
+    for (std::size_t i = 0; i < r.loss.size(); ++i) series[0].x.push_back(static_cast<double>(i));
+    if (!r.order_loss.empty()) {  // the term alone, at the steps where it was defined
+      report::Series order{"temporal-order term (before its weight)", {}, {}, {}};
+      for (std::size_t i = 0; i < r.order_loss.size(); ++i)
+        if (std::isfinite(r.order_loss[i])) {
+          order.x.push_back(static_cast<double>(i));
+          order.y.push_back(r.order_loss[i]);
+        }
+      if (!order.y.empty()) {
+        const std::size_t n = std::min<std::size_t>(50, order.y.size());
+        std::printf("temporal-order term %.4f -> %.4f (%zu of %zu steps had one)\n", order.y.front(),
+                    std::accumulate(order.y.end() - static_cast<long>(n), order.y.end(), 0.0) / n, order.y.size(),
+                    r.order_loss.size());
+        series.push_back(std::move(order));
+      }
+    }
     fs::path png = o->out;
     png += ".loss.png";
-    report::line_plot(png, {"rapl pretrain: " + o->topology, "step", "loss"}, {s});
+    report::line_plot(png, {"rapl pretrain: " + o->topology, "step", "loss"}, series);
     std::printf("wrote %s\n", png.c_str());
   });
 

@@ -293,6 +293,7 @@ PretrainResult pretrain(const PretrainOptions& o) {
           ordered.narrow(0, ordered_from, static_cast<long>(ordered_pairs.size())), ordered_pairs,
           o.order_temperature);
       if (order.defined()) loss = loss + o.order_weight * order;
+      result.order_loss.push_back(order.defined() ? order.item<double>() : std::nan(""));
     }
     const double value = loss.item<double>();
     if (!std::isfinite(value))

@@ -69,6 +69,9 @@ struct PretrainOptions {
 
 struct PretrainResult {
   std::vector<double> loss;  ///< per step
+  /// Per step the temporal-order term before its weight, when the term is on (else empty); NaN
+  /// at a step where no group had three frames at distinct time distances.
+  std::vector<double> order_loss;
   std::size_t frames = 0;    ///< unlabeled frames available
 };
 

@@ -363,6 +363,7 @@ TEST(Pretrain, TemporalOrderTermIsOffByDefaultAndNeedsGroups) {
   o.max_offset = 1;  // anchors 3 frames apart fit three to a video of 8
   o.out = tmp / "off.pt";
   const PretrainResult off = pretrain(o);
+  EXPECT_TRUE(off.order_loss.empty()) << "no term, nothing recorded";
   o.order_weight = 0.0;  // explicit 0 is the same run
   o.out = tmp / "zero.pt";
   EXPECT_EQ(pretrain(o).loss, off.loss);
@@ -421,6 +422,10 @@ TEST(Pretrain, OrderFramesGiveTheOrderTermFramesOfItsOwn) {
   o.out = tmp / "light.pt";
   const PretrainResult light = pretrain(o);
   EXPECT_GT(own.loss[0], light.loss[0] + 1e-3);
+  // The term's recorded value is that difference (weight 1 against ~0), and is kept every step.
+  ASSERT_EQ(own.order_loss.size(), own.loss.size());
+  EXPECT_NEAR(own.loss[0] - light.loss[0], own.order_loss[0], 1e-5);
+  EXPECT_NEAR(light.order_loss[0], own.order_loss[0], 1e-9) << "the same first forward";
   // On the projection the first forward is the same too; the term reads other rows.
   o.order_weight = 1.0;
   o.order_on_projection = true;
