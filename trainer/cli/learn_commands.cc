@@ -68,12 +68,13 @@ void add_learn_commands(CLI::App& app, int* /*status*/) {
                        "how many of the batch's anchors --same-video draws in groups; the rest one per video "
                        "(0: all)")
       ->capture_default_str();
-  pretrain->add_option("--order-frames", o->order_frames,
+  auto* order_frames = pretrain->add_option("--order-frames", o->order_frames,
                        "frames per step for the temporal-order term alone, in groups of --order-group per video; "
                        "InfoNCE does not read them (0: the term reads the --same-video groups)")
       ->capture_default_str();
   pretrain->add_option("--order-group", o->order_group, "frames per video of the --order-frames set")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->needs(order_frames);
   pretrain->add_flag("--order-on-projection", o->order_on_projection,
                      "the temporal-order term reads InfoNCE's projection, not the backbone's features");
   pretrain->add_flag("--mask-same-video", o->mask_same_video,

@@ -133,6 +133,15 @@ std::vector<PairIndex> sample_pairs(const std::vector<long>& lengths, int batch,
   return pairs;
 }
 
+StepDraws draw_step(const std::vector<long>& lengths, const PretrainOptions& o, Rng& rng, Rng& order_rng,
+                    const std::vector<double>& video_weights) {
+  StepDraws d;
+  d.pairs = sample_pairs(lengths, o.batch, o.max_offset, o.same_video, rng, video_weights, o.grouped_anchors);
+  if (o.order_frames > 0)
+    d.ordered = sample_pairs(lengths, o.order_frames, o.max_offset, o.order_group, order_rng, video_weights);
+  return d;
+}
+
 void check_dataset_weights(const std::vector<double>& dataset_weights, std::size_t datasets) {
   if (dataset_weights.size() != datasets)
     throw std::invalid_argument("pretrain: " + std::to_string(dataset_weights.size()) + " dataset weights for " +
@@ -206,9 +215,9 @@ PretrainResult pretrain(const PretrainOptions& o) {
   if (o.order_frames > 0 && !(o.order_weight > 0))
     throw std::invalid_argument("pretrain: --order-frames draws frames for the temporal-order term; give "
                                 "--order-weight > 0");
-  if (o.order_frames > 0 && (o.order_group < 3 || o.order_group > o.order_frames))
+  if (o.order_frames > 0 && (o.order_group < 3 || o.order_frames % o.order_group != 0))
     throw std::invalid_argument("pretrain: the order term compares three or more frames of one video; need "
-                                "3 <= --order-group <= --order-frames");
+                                "--order-group >= 3 and --order-frames a multiple of it");
   if (o.order_weight > 0 && o.order_frames == 0 && o.same_video < 3)
     throw std::invalid_argument("pretrain: the temporal-order term compares anchors of one video; it needs "
                                 "--same-video >= 3 (or frames of its own, --order-frames)");
@@ -264,8 +273,8 @@ PretrainResult pretrain(const PretrainOptions& o) {
       static_cast<torch::optim::AdamOptions&>(optimizer.param_groups()[0].options())
           .lr(learning_rate_at(o.learning_rate, step, o.steps, true));
     std::vector<torch::Tensor> first, second;
-    const std::vector<PairIndex> pairs =
-        sample_pairs(lengths, o.batch, o.max_offset, o.same_video, rng, weights, o.grouped_anchors);
+    const StepDraws draws = draw_step(lengths, o, rng, order_rng, weights);
+    const std::vector<PairIndex>& pairs = draws.pairs;
     for (const PairIndex& p : pairs) {
       first.push_back(videos[p.video].frames[p.anchor]);
       second.push_back(videos[p.video].frames[p.positive]);
@@ -274,14 +283,12 @@ PretrainResult pretrain(const PretrainOptions& o) {
         augment(torch::cat({torch::stack(first), torch::stack(second)}, 0), o.shift_pixels, gen);
     const long paired = images.size(0);
     // The order term's frames: the InfoNCE anchors, or a set of their own after the pairs' images.
-    std::vector<PairIndex> ordered_pairs = pairs;
-    long ordered_from = 0;
+    const std::vector<PairIndex>& ordered_pairs = o.order_frames > 0 ? draws.ordered : pairs;
+    const long ordered_from = o.order_frames > 0 ? paired : 0;
     if (o.order_frames > 0) {
-      ordered_pairs = sample_pairs(lengths, o.order_frames, o.max_offset, o.order_group, order_rng, weights);
       std::vector<torch::Tensor> own;
       for (const PairIndex& p : ordered_pairs) own.push_back(videos[p.video].frames[p.anchor]);
       images = torch::cat({images, augment(torch::stack(own), o.shift_pixels, order_gen)}, 0);
-      ordered_from = paired;
     }
     const torch::Tensor features = backbone->forward(images);
     const torch::Tensor projected = projection->forward(features);

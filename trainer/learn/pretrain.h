@@ -91,6 +91,16 @@ std::vector<PairIndex> sample_pairs(const std::vector<long>& lengths, int batch,
                                     int same_video, Rng& rng, const std::vector<double>& video_weights = {},
                                     int grouped_anchors = 0);
 
+/// One step's draws: the InfoNCE pairs (`batch` of them, from `rng`, as sample_pairs draws them)
+/// and, with `order_frames` > 0, the order term's own frames (`order_frames` anchors in groups of
+/// `order_group`, from `order_rng` alone, so the pairs are those of the run without them; their
+/// positives are drawn but not used). Without order frames `ordered` is empty.
+struct StepDraws {
+  std::vector<PairIndex> pairs, ordered;
+};
+StepDraws draw_step(const std::vector<long>& lengths, const PretrainOptions& options, Rng& rng, Rng& order_rng,
+                    const std::vector<double>& video_weights = {});
+
 /// @throws std::invalid_argument unless there is one weight per dataset, each finite and >= 0,
 /// not all 0.
 void check_dataset_weights(const std::vector<double>& dataset_weights, std::size_t datasets);

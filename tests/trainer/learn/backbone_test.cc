@@ -441,7 +441,7 @@ TEST(Pretrain, OrderFramesGiveTheOrderTermFramesOfItsOwn) {
   o.order_weight = 1.0;
   o.order_group = 2;
   EXPECT_THROW(pretrain(o), std::invalid_argument);
-  o.order_group = 7;
+  o.order_group = 4;  // 6 frames do not split into groups of 4
   EXPECT_THROW(pretrain(o), std::invalid_argument);
   o.order_group = 3;
   o.order_frames = -1;
@@ -449,6 +449,66 @@ TEST(Pretrain, OrderFramesGiveTheOrderTermFramesOfItsOwn) {
   o.order_frames = 0;  // and without them the term still needs --same-video groups
   EXPECT_THROW(pretrain(o), std::invalid_argument);
   EXPECT_FALSE(fs::exists(o.out));
+}
+
+TEST(Pretrain, OrderFramesAreDrawnApartFromThePairs) {
+  const std::vector<long> lengths = {40, 30, 50, 45, 60};
+  PretrainOptions o;
+  o.batch = 12;
+  o.max_offset = 2;
+  const auto draws = [&](const PretrainOptions& options) {
+    Rng rng(5), order_rng = rng.fork(1);
+    return draw_step(lengths, options, rng, order_rng);
+  };
+  const StepDraws none = draws(o);
+  EXPECT_TRUE(none.ordered.empty());
+  o.order_frames = 8;
+  o.order_group = 4;
+  const StepDraws with = draws(o);
+  ASSERT_EQ(with.pairs.size(), none.pairs.size());
+  for (std::size_t i = 0; i < with.pairs.size(); ++i) {
+    EXPECT_EQ(with.pairs[i].video, none.pairs[i].video);
+    EXPECT_EQ(with.pairs[i].anchor, none.pairs[i].anchor);
+    EXPECT_EQ(with.pairs[i].positive, none.pairs[i].positive);
+  }
+  // The order frames: two groups of four anchors, each of one video, 2 * max_offset + 1 apart,
+  // drawn from the fork alone.
+  ASSERT_EQ(with.ordered.size(), 8u);
+  Rng fork = Rng(5).fork(1);
+  const std::vector<PairIndex> expected = sample_pairs(lengths, 8, 2, 4, fork);
+  for (std::size_t g = 0; g < 2; ++g)
+    for (std::size_t k = 0; k < 4; ++k) {
+      const PairIndex& p = with.ordered[4 * g + k];
+      EXPECT_EQ(p.video, with.ordered[4 * g].video);
+      EXPECT_EQ(p.video, expected[4 * g + k].video);
+      EXPECT_EQ(p.anchor, expected[4 * g + k].anchor);
+      for (std::size_t j = 0; j < k; ++j) EXPECT_GE(std::abs(p.anchor - with.ordered[4 * g + j].anchor), 5);
+    }
+}
+
+TEST(Pretrain, OrderFramesStayOutOfInfoNce) {
+  // One video with the mask: InfoNCE over the pairs alone is 0, so the loss is the order term
+  // alone. Were the order frames among InfoNCE's rows, they would be positives-less rows or
+  // negatives of the pairs and the loss would differ from the term.
+  TempDir tmp;
+  PretrainOptions o;
+  o.datasets = {tiny_dataset(tmp, "one", 1)};
+  o.steps = 3;
+  o.batch = 4;
+  o.max_offset = 1;
+  o.threads = 1;
+  o.progress = false;
+  o.mask_same_video = true;
+  o.order_weight = 1.0;
+  o.order_frames = 3;
+  o.order_group = 3;
+  o.out = tmp / "own.pt";
+  const PretrainResult r = pretrain(o);
+  ASSERT_EQ(r.order_loss.size(), r.loss.size());
+  for (std::size_t i = 0; i < r.loss.size(); ++i) {
+    EXPECT_GT(r.order_loss[i], 0.0);
+    EXPECT_NEAR(r.loss[i], r.order_loss[i], 1e-6) << "step " << i;
+  }
 }
 
 TEST(Pretrain, MaskSameVideoLeavesAnAnchorsOwnVideoOutOfItsNegatives) {
