@@ -486,34 +486,10 @@ TEST(Pretrain, OrderFramesAreDrawnApartFromThePairs) {
     }
 }
 
-TEST(Pretrain, OrderFramesStayOutOfInfoNce) {
-  // One video with the mask: InfoNCE over the pairs alone is 0, so the loss is the order term
-  // alone. Were the order frames among InfoNCE's rows, they would be positives-less rows or
-  // negatives of the pairs and the loss would differ from the term.
-  TempDir tmp;
-  PretrainOptions o;
-  o.datasets = {tiny_dataset(tmp, "one", 1)};
-  o.steps = 3;
-  o.batch = 4;
-  o.max_offset = 1;
-  o.threads = 1;
-  o.progress = false;
-  o.mask_same_video = true;
-  o.order_weight = 1.0;
-  o.order_frames = 3;
-  o.order_group = 3;
-  o.out = tmp / "own.pt";
-  const PretrainResult r = pretrain(o);
-  ASSERT_EQ(r.order_loss.size(), r.loss.size());
-  for (std::size_t i = 0; i < r.loss.size(); ++i) {
-    EXPECT_GT(r.order_loss[i], 0.0);
-    EXPECT_NEAR(r.loss[i], r.order_loss[i], 1e-6) << "step " << i;
-  }
-}
-
 TEST(Pretrain, MaskSameVideoLeavesAnAnchorsOwnVideoOutOfItsNegatives) {
   // One video: with the mask every negative is of the anchor's own video, so InfoNCE has only the
-  // positive left and its loss is 0; without it the loss is positive.
+  // positive left and its loss is 0; without it the loss is positive. Also what shows that InfoNCE
+  // does not read the --order-frames rows.
   TempDir tmp;
   PretrainOptions o;
   o.datasets = {tiny_dataset(tmp, "one", 1)};
@@ -527,6 +503,18 @@ TEST(Pretrain, MaskSameVideoLeavesAnAnchorsOwnVideoOutOfItsNegatives) {
   o.mask_same_video = true;
   o.out = tmp / "masked.pt";
   for (double l : pretrain(o).loss) EXPECT_LT(l, 1e-6);
+  // So with order frames of their own the loss is the order term alone: were they among
+  // InfoNCE's rows (rows without a positive, or negatives of the pairs), it would differ.
+  o.order_weight = 1.0;
+  o.order_frames = 3;
+  o.order_group = 3;
+  o.out = tmp / "ordered.pt";
+  const PretrainResult r = pretrain(o);
+  ASSERT_EQ(r.order_loss.size(), r.loss.size());
+  for (std::size_t i = 0; i < r.loss.size(); ++i) {
+    EXPECT_GT(r.order_loss[i], 0.0);
+    EXPECT_NEAR(r.loss[i], r.order_loss[i], 1e-6) << "step " << i;
+  }
 }
 
 TEST(Pretrain, CosineLearningRate) {
