@@ -8,23 +8,7 @@ RAPL=$1
 WORK=$(mktemp -d)
 trap 'rm -rf "$WORK"' EXIT
 export RAPL_QUIET=1 SOURCE_DATE_EPOCH=1765742400
-failures=0
-
-pass() { echo "ok: $1"; }
-fail() { echo "FAIL: $1"; failures=$((failures + 1)); }
-
-# expect_fail NAME REGEX CMD...: CMD exits non-zero and its stderr matches REGEX.
-expect_fail() {
-  local name=$1 regex=$2; shift 2
-  local err
-  if err=$("$@" 2>&1 >/dev/null); then fail "$name (exited 0)"; return; fi
-  if [[ "$err" =~ $regex ]]; then pass "$name"; else fail "$name: stderr was: $err"; fi
-}
-expect_ok() {
-  local name=$1; shift
-  local out
-  if out=$("$@" 2>&1); then pass "$name"; else fail "$name: $out"; fi
-}
+source "$(dirname "$0")/../../support/checks.sh"
 
 D=$WORK/avoid
 expect_ok "record" "$RAPL" sim record --task avoid --embodiment medium-stick --episodes 8 --heldout 2 --length 16 --seed 4 --out "$D"

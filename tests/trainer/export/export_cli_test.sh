@@ -8,20 +8,7 @@ RAPL=$1 RUNTIME=$2 BACKBONE=$3
 WORK=$(mktemp -d)
 trap 'rm -rf "$WORK"' EXIT
 export RAPL_QUIET=1
-failures=0
-pass() { echo "ok: $1"; }
-fail() { echo "FAIL: $1"; failures=$((failures + 1)); }
-expect_ok() {
-  local name=$1; shift
-  local out
-  if out=$("$@" 2>&1); then pass "$name"; else fail "$name: $out"; fi
-}
-expect_fail() {
-  local name=$1 regex=$2; shift 2
-  local err
-  if err=$("$@" 2>&1 >/dev/null); then fail "$name (exited 0)"; return; fi
-  if [[ "$err" =~ $regex ]]; then pass "$name"; else fail "$name: stderr was: $err"; fi
-}
+source "$(dirname "$0")/../../support/checks.sh"
 
 D=$WORK/avoid E=$WORK/experts M=$WORK/model.pt A=$WORK/robot.rapl
 expect_ok "record" "$RAPL" sim record -q --task avoid --episodes 24 --heldout 4 --length 20 --seed 5 --out "$D"

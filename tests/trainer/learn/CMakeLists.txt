@@ -7,3 +7,6 @@ rapl_add_test(NAME report_test SOURCES report_test.cc LIBS rapl_trainer_learn ra
 rapl_add_cli_test(NAME e2e_eval_test
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e_eval_test.sh $<TARGET_FILE:rapl> ${PROJECT_SOURCE_DIR}/trainer/models/small-resnet.pt
   LABELS slow TIMEOUT 900 PASS_REGEX "e2e eval passed")
+rapl_add_cli_test(NAME pretrain_cli_test
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/pretrain_cli_test.sh $<TARGET_FILE:rapl>
+  LABELS integration TIMEOUT 300 PASS_REGEX "all pretrain checks passed")
