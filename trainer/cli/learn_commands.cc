@@ -86,10 +86,12 @@ void add_learn_commands(CLI::App& app, int* /*status*/) {
   pretrain->callback([o, quiet] {
     o->progress = !*quiet;
     const auto r = learn::pretrain(*o);
-    const std::size_t tail = std::min<std::size_t>(50, r.loss.size());
-    const double last = std::accumulate(r.loss.end() - static_cast<long>(tail), r.loss.end(), 0.0) / tail;
+    const auto last_mean = [](const std::vector<double>& v) {  // of the last 50 values (v not empty)
+      const std::size_t n = std::min<std::size_t>(50, v.size());
+      return std::accumulate(v.end() - static_cast<long>(n), v.end(), 0.0) / static_cast<double>(n);
+    };
     std::printf("wrote %s: %s pre-trained on %zu unlabeled frames, %d steps, loss %.4f -> %.4f\n",
-                o->out.c_str(), o->topology.c_str(), r.frames, o->steps, r.loss.front(), last);
+                o->out.c_str(), o->topology.c_str(), r.frames, o->steps, r.loss.front(), last_mean(r.loss));
     const char* label = o->order_weight > 0 ? "InfoNCE + order-weight x temporal-order loss" : "InfoNCE loss";
     std::vector<report::Series> series{{label, {}, r.loss, {}}};
     for (std::size_t i = 0; i < r.loss.size(); ++i) series[0].x.push_back(static_cast<double>(i));
@@ -101,10 +103,8 @@ void add_learn_commands(CLI::App& app, int* /*status*/) {
           order.y.push_back(r.order_loss[i]);
         }
       if (!order.y.empty()) {
-        const std::size_t n = std::min<std::size_t>(50, order.y.size());
         std::printf("temporal-order term %.4f -> %.4f (%zu of %zu steps had one)\n", order.y.front(),
-                    std::accumulate(order.y.end() - static_cast<long>(n), order.y.end(), 0.0) / n, order.y.size(),
-                    r.order_loss.size());
+                    last_mean(order.y), order.y.size(), r.order_loss.size());
         series.push_back(std::move(order));
       }
     }

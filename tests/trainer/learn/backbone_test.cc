@@ -54,6 +54,17 @@ fs::path tiny_dataset(const TempDir& tmp, const std::string& name = "ds", int ep
   return tmp / name;
 }
 
+// Options for a few steps of pre-training on `data`, one thread, no progress line.
+PretrainOptions short_run(const fs::path& data, int steps, int batch) {
+  PretrainOptions o;
+  o.datasets = {data};
+  o.steps = steps;
+  o.batch = batch;
+  o.threads = 1;
+  o.progress = false;
+  return o;
+}
+
 TEST(Backbone, TopologiesAndFeatureSizes) {
   torch::NoGradGuard no_grad;
   auto small = make_backbone("small-resnet", 1);
@@ -303,13 +314,8 @@ TEST(Pretrain, DatasetWeightsSetEachDatasetsShare) {
 
 TEST(Pretrain, DatasetWeightsNeedOnePerDatasetAndWriteNothingOtherwise) {
   TempDir tmp;
-  PretrainOptions o;
-  o.datasets = {tiny_dataset(tmp)};
+  PretrainOptions o = short_run(tiny_dataset(tmp), 2, 4);
   o.dataset_weights = {1.0, 2.0};
-  o.steps = 2;
-  o.batch = 4;
-  o.threads = 1;
-  o.progress = false;
   o.out = tmp / "w.pt";
   try {
     pretrain(o);
@@ -353,12 +359,7 @@ TEST(Pretrain, TemporalOrderTermHandComputed) {
 
 TEST(Pretrain, TemporalOrderTermIsOffByDefaultAndNeedsGroups) {
   TempDir tmp;
-  PretrainOptions o;
-  o.datasets = {tiny_dataset(tmp)};
-  o.steps = 4;
-  o.batch = 6;
-  o.threads = 1;
-  o.progress = false;
+  PretrainOptions o = short_run(tiny_dataset(tmp), 4, 6);
   o.same_video = 3;
   o.max_offset = 1;  // anchors 3 frames apart fit three to a video of 8
   o.out = tmp / "off.pt";
@@ -403,12 +404,7 @@ TEST(Pretrain, TemporalOrderTermIsOffByDefaultAndNeedsGroups) {
 TEST(Pretrain, OrderFramesGiveTheOrderTermFramesOfItsOwn) {
   // --order-frames: the term needs no --same-video groups; its frames are drawn apart from the pairs.
   TempDir tmp;
-  PretrainOptions o;
-  o.datasets = {tiny_dataset(tmp)};
-  o.steps = 3;
-  o.batch = 4;
-  o.threads = 1;
-  o.progress = false;
+  PretrainOptions o = short_run(tiny_dataset(tmp), 3, 4);
   o.max_offset = 1;
   o.order_weight = 1.0;
   o.order_frames = 6;
@@ -434,7 +430,7 @@ TEST(Pretrain, OrderFramesGiveTheOrderTermFramesOfItsOwn) {
   EXPECT_GT(projected.loss[0], light.loss[0] + 1e-3);
   EXPECT_NE(projected.loss[0], own.loss[0]);
   o.order_on_projection = false;
-  // Refused, nothing written: no weight, groups under 3 or over the set, a negative count.
+  // Refused, nothing written: no weight, groups under 3 or not dividing the set, a negative count.
   o.out = tmp / "nothing.pt";
   o.order_weight = 0.0;
   EXPECT_THROW(pretrain(o), std::invalid_argument);
@@ -491,13 +487,8 @@ TEST(Pretrain, MaskSameVideoLeavesAnAnchorsOwnVideoOutOfItsNegatives) {
   // positive left and its loss is 0; without it the loss is positive. Also what shows that InfoNCE
   // does not read the --order-frames rows.
   TempDir tmp;
-  PretrainOptions o;
-  o.datasets = {tiny_dataset(tmp, "one", 1)};
-  o.steps = 3;
-  o.batch = 4;
+  PretrainOptions o = short_run(tiny_dataset(tmp, "one", 1), 3, 4);
   o.max_offset = 1;
-  o.threads = 1;
-  o.progress = false;
   o.out = tmp / "plain.pt";
   for (double l : pretrain(o).loss) EXPECT_GT(l, 0.1);
   o.mask_same_video = true;
