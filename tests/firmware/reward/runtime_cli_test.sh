@@ -10,10 +10,9 @@ RT=$1
 MAKE=$2
 WORK=$(mktemp -d)
 trap 'rm -rf "$WORK"' EXIT
-failures=0
-pass() { echo "ok: $1"; }
-fail() { echo "FAIL: $1"; failures=$((failures + 1)); }
+source "$(dirname "$0")/../../support/checks.sh"
 
+# Its own expect_fail, which replaces the shared one: it also checks the exit code.
 # expect_fail NAME CODE REGEX CMD...: CMD exits with CODE (any non-zero if CODE is '*') and its
 # stderr matches REGEX.
 expect_fail() {

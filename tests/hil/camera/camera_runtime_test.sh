@@ -13,9 +13,7 @@ MAKE=$3
 WORK=$(mktemp -d)
 cam_pid=
 trap '[ -n "$cam_pid" ] && kill $cam_pid 2>/dev/null; rm -rf "$WORK"' EXIT
-failures=0
-pass() { echo "ok: $1"; }
-fail() { echo "FAIL: $1"; failures=$((failures + 1)); }
+source "$(dirname "$0")/../../support/checks.sh"
 
 "$MAKE" "$WORK" || { echo "FAIL: could not write the test files"; exit 1; }
 ART="$WORK/robot.rapl"   # 32x32 encoder, 3 demos, max 30 frames

@@ -8,9 +8,7 @@
 set -uo pipefail
 run=$1 build=$2 make_files=$3 out=$4
 frames=30
-failures=0
-pass() { echo "ok: $1"; }
-fail() { echo "FAIL: $1"; failures=$((failures + 1)); }
+source "$(dirname "$0")/../../support/checks.sh"
 command -v python3 >/dev/null || { echo "FAIL: python3 is needed to check the JSON lines"; exit 1; }
 
 # The artifact: the runtime tests' synthetic one (32x32x3 encoder, 3 demos, max 30 frames).
