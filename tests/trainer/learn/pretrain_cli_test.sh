@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # rapl pretrain on the command line: a short run with the temporal-order term on frames of its own
-# (it prints and plots the term alone), and its refusals (each exits non-zero with a message and
-# leaves the files as they were).
+# (it prints and plots the term alone), and its refusals, bad option values among them (each exits
+# non-zero with a message and leaves the files as they were).
 #   pretrain_cli_test.sh <rapl>
 set -uo pipefail
 RAPL=$1
@@ -32,7 +32,13 @@ expect_fail "--order-frames needs --order-weight" "order-weight" \
   "$RAPL" "${P[@]}" --order-frames 8 --out "$WORK/c.pt"
 expect_fail "the term needs groups or frames" "same-video >= 3" \
   "$RAPL" "${P[@]}" --order-weight 1 --out "$WORK/d.pt"
-for f in a b c d; do [ -e "$WORK/$f.pt" ] && fail "$f.pt was written"; done
+expect_fail "InfoNCE's temperature must be > 0" "--temperature .*must be finite and > 0" \
+  "$RAPL" "${P[@]}" --temperature 0 --out "$WORK/e.pt"
+expect_fail "the learning rate must be > 0" "--lr must be finite and > 0" \
+  "$RAPL" "${P[@]}" --lr -1 --out "$WORK/f.pt"
+expect_fail "a positive pair is at least one frame apart" "--max-offset must be >= 1" \
+  "$RAPL" "${P[@]}" --max-offset 0 --out "$WORK/g.pt"
+for f in a b c d e f g; do [ -e "$WORK/$f.pt" ] && fail "$f.pt was written"; done
 cp "$WORK/plain.pt" "$WORK/keep.pt"
 expect_fail "an existing file is not overwritten" "already exists" \
   "$RAPL" "${P[@]}" --order-weight 1 --order-frames 8 --out "$WORK/plain.pt"
