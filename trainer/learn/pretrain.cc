@@ -208,7 +208,8 @@ PretrainResult pretrain(const PretrainOptions& o) {
     throw std::invalid_argument("pretrain: --temperature (InfoNCE's) must be finite and > 0");
   if (!(o.learning_rate > 0) || !std::isfinite(o.learning_rate))
     throw std::invalid_argument("pretrain: --lr must be finite and > 0");
-  if (o.max_offset < 1) throw std::invalid_argument("pretrain: --max-offset must be >= 1 (frames apart a positive pair may be)");
+  if (o.max_offset < 1)
+    throw std::invalid_argument("pretrain: --max-offset must be >= 1 (frames apart a positive pair may be)");
   if (o.grouped_anchors < 0 || o.grouped_anchors > o.batch)
     throw std::invalid_argument("pretrain: --grouped-anchors must be between 0 (all) and --batch");
   if (o.grouped_anchors > 0 && o.same_video < 2)
