@@ -7,6 +7,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -35,9 +36,26 @@ std::string read_text(const std::filesystem::path& path) {
   return ss.str();
 }
 
+// The directory for MuJoCo's model files, or an error naming the variable that points elsewhere
+// (the standard library reads TMPDIR, TMP, TEMP and TEMPDIR in that order, else /tmp).
+std::filesystem::path temp_directory() {
+  std::error_code ec;
+  std::filesystem::path dir = std::filesystem::temp_directory_path(ec);
+  if (!ec) return dir;
+  std::string source = "/tmp";
+  for (const char* var : {"TMPDIR", "TMP", "TEMP", "TEMPDIR"}) {
+    if (const char* value = std::getenv(var)) {
+      source = std::string(var) + "=" + value;
+      break;
+    }
+  }
+  throw std::runtime_error("no directory for MuJoCo's model files: " + source +
+                           " is not a directory (" + ec.message() + ")");
+}
+
 std::filesystem::path temp_file(const char* stem) {
   static std::atomic<int> counter{0};
-  return std::filesystem::temp_directory_path() /
+  return temp_directory() /
          (std::string("rapl-arm-") + stem + "-" + std::to_string(::getpid()) + "-" +
           std::to_string(counter++) + ".xml");
 }

@@ -73,6 +73,13 @@ sed -i '5s/.*/{"t":4,"reward":/' "$C/episodes/ep-0005.jsonl"
 expect_fail "corrupt states" "ep-0005.jsonl:5: not valid JSON" "$RAPL" data check "$C"
 expect_fail "not a dataset" "not a dataset folder" "$RAPL" data check "$WORK/nothing-here"
 
+# The arm world writes MuJoCo's model files to the temporary directory: a variable pointing at no
+# directory is named (TEMP is easily set for something else), and nothing is written.
+expect_fail "no temporary directory" "TEMP=$WORK/none is not a directory" \
+  env -u TMPDIR -u TMP -u TEMPDIR TEMP="$WORK/none" \
+  "$RAPL" sim record --world arm --task group --robot panda --episodes 1 --heldout 0 --out "$WORK/arm-x"
+[ ! -e "$WORK/arm-x" ] && pass "nothing written without a temporary directory" || fail "left $WORK/arm-x"
+
 # Usage errors exit non-zero too.
 expect_fail "missing --out" "out" "$RAPL" sim record --episodes 2
 
