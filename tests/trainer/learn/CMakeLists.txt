@@ -10,3 +10,6 @@ rapl_add_cli_test(NAME e2e_eval_test
 rapl_add_cli_test(NAME pretrain_cli_test
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/pretrain_cli_test.sh $<TARGET_FILE:rapl>
   LABELS integration TIMEOUT 300 PASS_REGEX "all pretrain checks passed")
+rapl_add_cli_test(NAME reward_targets_test
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/reward_targets_test.sh ${PROJECT_SOURCE_DIR}/scripts/reward-targets
+  LABELS unit TIMEOUT 60 PASS_REGEX "all reward-targets checks passed")
