@@ -19,10 +19,22 @@ const char* to_string(CalibrationMethod m) {
 RangeObserver::RangeObserver(const graph::FloatGraph& graph, std::uint64_t seed, std::size_t sample_size)
     : graph_(graph), stats_(graph.tensors.size()), sample_size_(sample_size), rng_(seed) {
   if (sample_size_ == 0) throw std::invalid_argument("RangeObserver: sample_size must be positive");
+  for (const graph::Op& op : graph.ops)
+    if (op.kind == graph::OpKind::kFullyConnected) stats_.at(op.input0).fc_input = true;
 }
 
 void RangeObserver::observe(std::uint32_t id, std::span<const float> values) {
   Stats& s = stats_.at(id);
+  if (s.fc_input) {
+    if (s.sum_squares.empty()) s.sum_squares.assign(values.size(), 0.0);
+    if (s.sum_squares.size() != values.size()) {
+      throw std::runtime_error("calibration: tensor '" + graph_.tensors[id].name + "' has " +
+                               std::to_string(values.size()) + " values in frame " + std::to_string(frames_) +
+                               ", " + std::to_string(s.sum_squares.size()) + " before");
+    }
+    for (std::size_t i = 0; i < values.size(); ++i)
+      s.sum_squares[i] += static_cast<double>(values[i]) * static_cast<double>(values[i]);
+  }
   for (const float v : values) {
     if (!std::isfinite(v)) {
       throw std::runtime_error("calibration: tensor '" + graph_.tensors[id].name + "' has a non-finite value in frame " +
@@ -89,6 +101,16 @@ std::vector<Range> RangeObserver::ranges(CalibrationMethod method, double percen
       throw std::runtime_error("calibration: tensor '" + graph_.tensors[op.output].name + "' (output of " +
                                op.name + ") was never observed");
     }
+  }
+  return out;
+}
+
+std::vector<std::vector<double>> RangeObserver::fc_input_mean_squares() const {
+  if (frames_ == 0) throw std::runtime_error("calibration: no frame observed");
+  std::vector<std::vector<double>> out(stats_.size());
+  for (std::size_t id = 0; id < stats_.size(); ++id) {
+    out[id] = stats_[id].sum_squares;
+    for (double& v : out[id]) v /= static_cast<double>(frames_);
   }
   return out;
 }

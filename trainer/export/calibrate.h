@@ -48,12 +48,18 @@ class RangeObserver {
   /// Ranges of every tensor by `method`. The input tensor's range comes from preprocessing and
   /// max-pool outputs take their input's. @throws std::runtime_error if nothing was observed.
   std::vector<Range> ranges(CalibrationMethod method, double percentile) const;
+  /// One vector per tensor: for the inputs of fully connected ops, the mean of each element's
+  /// square over the observed frames (what quantize_graph weighs the head's weight error by);
+  /// empty for every other tensor. @throws std::runtime_error if nothing was observed.
+  std::vector<std::vector<double>> fc_input_mean_squares() const;
 
  private:
   struct Stats {
     float min = 0.0f, max = 0.0f;
     std::uint64_t seen = 0;
     std::vector<float> sample;
+    bool fc_input = false;           ///< feeds a fully connected op: sum_squares is kept
+    std::vector<double> sum_squares;  ///< per element, over the frames
   };
   const graph::FloatGraph& graph_;
   std::vector<Stats> stats_;

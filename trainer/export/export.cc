@@ -132,7 +132,7 @@ ExportReport export_artifact(const ExportOptions& o) {
   artifact::Artifact& a = report.artifact;
   a.producer = {"rapl export", {0, 5, 0}};
   a.input = input_spec(ex.graph());
-  a.graph = quantize_graph(ex.graph(), ranges);
+  a.graph = quantize_graph(ex.graph(), ranges, observer.fc_input_mean_squares());
 
   // Reference set: the trainer's float embedding of every demo.
   std::vector<std::vector<float>> demos;

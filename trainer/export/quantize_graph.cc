@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <span>
 #include <stdexcept>
 
 #include "shared/artifact/graph_builder.h"
@@ -18,7 +19,36 @@ struct QuantizedLayer {
   std::vector<std::int32_t> bias;
 };
 
-QuantizedLayer quantize_layer(const graph::Op& op, float input_scale) {
+// A fully connected row's weights at a clipped scale: the step of max|w| / 127 is set by the
+// row's largest weight, and one large weight on an input that is almost always near zero (a
+// nearly dead feature that the standardisation folded into the head scales up) rounds every
+// other weight of the row to a few levels. Over scales alpha * max|w| / 127, alpha = 1, 0.98, ...,
+// 0.02, this keeps the one with the least error weighted by each input's mean square on the
+// calibration frames, sum_i E[x_i^2] (w_i - s q_i)^2 (q clamped to [-127, 127]); alpha = 1 unless
+// another is strictly better. Rows with no weight (all zero) keep scale 1.
+void clip_row(std::span<const float> w, std::span<const double> mean_squares, std::span<std::int8_t> q, float* scale) {
+  float max_abs = 0.0f;
+  for (float v : w) max_abs = std::max(max_abs, std::abs(v));
+  if (max_abs == 0.0f) return;
+  auto quantized = [&](float s, std::size_t i) {
+    return std::clamp(std::round(static_cast<double>(w[i]) / static_cast<double>(s)), -127.0, 127.0);
+  };
+  double best_error = INFINITY;
+  float best = max_abs / 127.0f;
+  for (int k = 0; k < 50; ++k) {
+    const float s = static_cast<float>(1.0 - 0.02 * k) * max_abs / 127.0f;
+    double error = 0.0;
+    for (std::size_t i = 0; i < w.size(); ++i) {
+      const double d = static_cast<double>(w[i]) - static_cast<double>(s) * quantized(s, i);
+      error += mean_squares[i] * d * d;
+    }
+    if (error < best_error) best_error = error, best = s;
+  }
+  *scale = best;
+  for (std::size_t i = 0; i < w.size(); ++i) q[i] = static_cast<std::int8_t>(quantized(best, i));
+}
+
+QuantizedLayer quantize_layer(const graph::Op& op, float input_scale, const std::vector<double>* input_mean_squares) {
   const std::size_t cout = op.bias.size();
   if (cout == 0 || op.weights.size() % cout != 0) {
     throw std::runtime_error("export: op " + op.name + " has " + std::to_string(op.weights.size()) +
@@ -29,6 +59,17 @@ QuantizedLayer quantize_layer(const graph::Op& op, float input_scale) {
   q.scales.resize(cout);
   q.bias.resize(cout);
   quant::quantize_weights_per_channel_ref(op.weights, q.weights, q.scales);
+  if (input_mean_squares != nullptr) {
+    const std::size_t per = op.weights.size() / cout;
+    if (input_mean_squares->size() != per) {
+      throw std::invalid_argument("export: op " + op.name + " has " + std::to_string(per) + " inputs but " +
+                                  std::to_string(input_mean_squares->size()) + " calibrated mean squares");
+    }
+    for (std::size_t c = 0; c < cout; ++c) {
+      clip_row(std::span<const float>(op.weights).subspan(c * per, per), *input_mean_squares,
+               std::span<std::int8_t>(q.weights).subspan(c * per, per), &q.scales[c]);
+    }
+  }
   quant::quantize_bias_ref(op.bias, input_scale, q.scales, q.bias);
   for (std::size_t c = 0; c < cout; ++c) {
     if (q.bias[c] >= artifact::kMaxAbsBias || q.bias[c] <= -artifact::kMaxAbsBias) {
@@ -42,10 +83,15 @@ QuantizedLayer quantize_layer(const graph::Op& op, float input_scale) {
 
 }  // namespace
 
-artifact::EncoderGraph quantize_graph(const graph::FloatGraph& g, const std::vector<Range>& ranges) {
+artifact::EncoderGraph quantize_graph(const graph::FloatGraph& g, const std::vector<Range>& ranges,
+                                      const std::vector<std::vector<double>>& input_mean_squares) {
   if (const std::string err = graph::validate(g); !err.empty()) throw std::runtime_error("export: " + err);
   if (ranges.size() != g.tensors.size()) {
     throw std::invalid_argument("export: " + std::to_string(ranges.size()) + " ranges for " +
+                                std::to_string(g.tensors.size()) + " tensors");
+  }
+  if (!input_mean_squares.empty() && input_mean_squares.size() != g.tensors.size()) {
+    throw std::invalid_argument("export: " + std::to_string(input_mean_squares.size()) + " mean-square vectors for " +
                                 std::to_string(g.tensors.size()) + " tensors");
   }
   artifact::GraphBuilder b;
@@ -70,12 +116,14 @@ artifact::EncoderGraph quantize_graph(const graph::FloatGraph& g, const std::vec
   for (const graph::Op& op : g.ops) {
     switch (op.kind) {
       case graph::OpKind::kConv2D: {
-        const QuantizedLayer q = quantize_layer(op, params[op.input0].scale);
+        const QuantizedLayer q = quantize_layer(op, params[op.input0].scale, nullptr);
         b.conv2d(op.input0, op.output, op.window, op.relu, q.weights, q.bias, q.scales);
         break;
       }
       case graph::OpKind::kFullyConnected: {
-        const QuantizedLayer q = quantize_layer(op, params[op.input0].scale);
+        const bool weighed = !input_mean_squares.empty() && !input_mean_squares[op.input0].empty();
+        const QuantizedLayer q =
+            quantize_layer(op, params[op.input0].scale, weighed ? &input_mean_squares[op.input0] : nullptr);
         b.fully_connected(op.input0, op.output, op.relu, q.weights, q.bias, q.scales);
         break;
       }
@@ -103,7 +151,7 @@ artifact::EncoderGraph calibrate_and_quantize(const graph::FloatGraph& g, const 
     ex.run(x);
     obs.observe_frame(ex);
   }
-  return quantize_graph(ex.graph(), obs.ranges(method, percentile));
+  return quantize_graph(ex.graph(), obs.ranges(method, percentile), obs.fc_input_mean_squares());
 }
 
 artifact::InputSpecRecord input_spec(const graph::FloatGraph& g) {

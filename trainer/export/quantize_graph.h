@@ -13,9 +13,15 @@
 namespace rapl::exporting {
 
 /// @param ranges one per tensor of `graph` (RangeObserver::ranges).
+/// @param input_mean_squares empty, or one vector per tensor (RangeObserver::fc_input_mean_squares):
+///        where a fully connected op's input has one, each output row's weight scale is chosen
+///        among clipped ones (alpha * max|w| / 127, alpha in (0, 1]) to least weighted error
+///        sum_i E[x_i^2] (w_i - s q_i)^2 instead of max|w| / 127 (docs/int8.md); convolutions
+///        always take max|w| / 127.
 /// @throws std::runtime_error naming the op when the result is not a valid graph (e.g. a bias
-///         beyond the int32 limit the format allows).
-artifact::EncoderGraph quantize_graph(const graph::FloatGraph& graph, const std::vector<Range>& ranges);
+///         beyond the int32 limit the format allows); std::invalid_argument on mismatched sizes.
+artifact::EncoderGraph quantize_graph(const graph::FloatGraph& graph, const std::vector<Range>& ranges,
+                                      const std::vector<std::vector<double>>& input_mean_squares = {});
 
 /// Calibrates on `inputs` (real-valued input tensors, e.g. graph::preprocess_frame of frames) with
 /// the float reference executor and quantizes: what export does, for graphs that do not come

@@ -9,8 +9,11 @@
 
 namespace rapl::learn {
 
-/// Per-column statistics of N x F rows: `mean` and `inv_std` = 1 / (std + 1e-6), both F, in the
-/// rows' dtype (std is the unbiased sample deviation; a constant column gets 1e6, not inf).
+/// Per-column statistics of N x F rows: `mean` and `inv_std` = 1 / (max(std, floor) + 1e-6), both
+/// F, in the rows' dtype. std is the unbiased sample deviation; floor is 1 % of the median column's
+/// std, so a (nearly) constant column among live ones is scaled by at most about 100 / median std
+/// instead of up to 1e6 (if most columns are constant the floor is 0 and a constant column gets
+/// 1e6, finite, not inf).
 struct Standardisation {
   torch::Tensor mean, inv_std;
   /// (x - mean) * inv_std, for any ... x F tensor.

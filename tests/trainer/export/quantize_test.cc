@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <functional>
 #include <numeric>
 #include <random>
 
@@ -136,6 +137,107 @@ TEST(QuantizeGraph, Int8EncoderFollowsTheFloatGraph) {
     EXPECT_GT(f.mean_cosine, 0.995) << to_string(method);
     EXPECT_GT(f.min_cosine, 0.98) << to_string(method);
   }
+}
+
+// Input 4x4x16 -> global average pool -> FC to 8. Channel 15 is nearly dead: it fires once,
+// faintly, in the calibration frames and never after, and its head weights are 200 where the
+// others are about 0.5 (what folding a standardisation into the head does to such a feature).
+graph::FloatGraph head_with_a_dead_input(std::mt19937& gen) {
+  graph::FloatGraph g;
+  g.input = g.add_tensor("image", 4, 4, 16);
+  const std::uint32_t gap = g.add_tensor("gap", 1, 1, 16);
+  graph::Op avg;
+  avg.kind = graph::OpKind::kGlobalAvgPool;
+  avg.name = "gap";
+  avg.input0 = g.input;
+  avg.output = gap;
+  g.ops.push_back(avg);
+  g.output = gap;
+  std::vector<float> w = randn(8 * 16, 0.5f, gen);
+  for (int r = 0; r < 8; ++r) w[static_cast<std::size_t>(r) * 16 + 15] = 200.0f;
+  graph::append_fully_connected(&g, "head", 8, w, randn(8, 0.1f, gen));
+  return g;
+}
+
+std::vector<float> live_image(std::mt19937& gen) {  // channels 0-14 in [0, 1], channel 15 zero
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  std::vector<float> img(4 * 4 * 16, 0.0f);
+  for (std::size_t i = 0; i < img.size(); ++i)
+    if (i % 16 != 15) img[i] = u(gen);
+  return img;
+}
+
+// Mean int8-vs-float cosine of `q` (quantized from `g`) over frame(0) .. frame(n - 1).
+double int8_mean_cosine(const graph::FloatGraph& g, const artifact::EncoderGraph& q,
+                        const std::function<std::vector<float>(int)>& frame, int n) {
+  graph::FloatExecutor ex(g);
+  nn::Int8Encoder enc;
+  std::string err;
+  EXPECT_EQ(enc.init(q, nn::Isa::kReference, &err), nn::EncoderStatus::kOk) << err;
+  std::vector<float> out(enc.output_elements());
+  double sum = 0;
+  for (int f = 0; f < n; ++f) {
+    const std::vector<float> img = frame(f);
+    ex.run(img);
+    EXPECT_EQ(enc.set_input_real(img), nn::EncoderStatus::kOk);
+    EXPECT_EQ(enc.run(), nn::EncoderStatus::kOk);
+    EXPECT_EQ(enc.output_real(out), nn::EncoderStatus::kOk);
+    sum += cosine_similarity(out, ex.output());
+  }
+  return sum / n;
+}
+
+TEST(QuantizeGraph, ClippedHeadScalesKeepTheLiveWeights) {
+  std::mt19937 gen(11);
+  const graph::FloatGraph g = head_with_a_dead_input(gen);
+  graph::FloatExecutor ex(g);
+  RangeObserver obs(ex.graph(), 1);
+  for (int f = 0; f < 64; ++f) {
+    std::vector<float> img = live_image(gen);
+    if (f == 0) img[15] = 0.01f;  // the dead channel's one faint firing
+    ex.run(img);
+    obs.observe_frame(ex);
+  }
+  const std::vector<Range> ranges = obs.ranges(CalibrationMethod::kMinMax, 100.0);
+  const std::vector<std::vector<double>> ms = obs.fc_input_mean_squares();
+  ASSERT_EQ(ms.size(), g.tensors.size());
+  EXPECT_TRUE(ms[g.input].empty());  // only a fully connected op's input is kept
+  ASSERT_EQ(ms[1].size(), 16u);
+  EXPECT_NEAR(ms[1][15], std::pow(0.01 / 16, 2) / 64, 1e-12);
+  const artifact::EncoderGraph plain = quantize_graph(g, ranges);  // max|w| / 127: a step of 1.57
+  const artifact::EncoderGraph clipped = quantize_graph(g, ranges, ms);
+  std::mt19937 a(5), b(5);  // the same new frames for both
+  const double c_plain = int8_mean_cosine(g, plain, [&](int) { return live_image(a); }, 32);
+  const double c_clipped = int8_mean_cosine(g, clipped, [&](int) { return live_image(b); }, 32);
+  std::printf("head with a dead input: int8 vs float cosine %.5f at max|w| / 127, %.5f clipped\n", c_plain, c_clipped);
+  EXPECT_LT(c_plain, 0.95);  // what the export did before: the live weights round to a few levels
+  EXPECT_GT(c_clipped, 0.995);
+  float stored = 0;
+  std::memcpy(&stored, clipped.weights.data() + clipped.ops[1].weight_scales_offset, sizeof stored);
+  EXPECT_LT(stored, 200.0f / 127.0f / 10.0f);  // row 0's scale is clipped well below max|w| / 127
+  EXPECT_THROW(quantize_graph(g, ranges, std::vector<std::vector<double>>(1)), std::invalid_argument);
+  std::vector<std::vector<double>> short_ms = ms;
+  short_ms[1].resize(15);
+  EXPECT_THROW(quantize_graph(g, ranges, short_ms), std::invalid_argument);
+}
+
+TEST(QuantizeGraph, ClippedHeadScalesDoNoHarmWithoutAnOutlier) {
+  const graph::FloatGraph g = mini_resnet(7);
+  graph::FloatExecutor ex(g);
+  RangeObserver obs(ex.graph(), 1);
+  for (std::uint32_t f = 0; f < 64; ++f) {
+    ex.run(smooth_image(g, f));
+    obs.observe_frame(ex);
+  }
+  const std::vector<Range> ranges = obs.ranges(CalibrationMethod::kMinMax, 100.0);
+  const artifact::EncoderGraph plain = quantize_graph(g, ranges);
+  const artifact::EncoderGraph clipped = quantize_graph(g, ranges, obs.fc_input_mean_squares());
+  auto fidelity = [&](const artifact::EncoderGraph& q) {  // frames never seen by calibration
+    return int8_mean_cosine(g, q, [&](int f) { return smooth_image(g, 1000 + static_cast<std::uint32_t>(f)); }, 32);
+  };
+  const double c_plain = fidelity(plain), c_clipped = fidelity(clipped);
+  std::printf("mini resnet: int8 vs float cosine %.5f at max|w| / 127, %.5f clipped\n", c_plain, c_clipped);
+  EXPECT_GT(c_clipped, c_plain - 1e-3);
 }
 
 TEST(QuantizeGraph, ConventionsOfTheArtifact) {

@@ -1,5 +1,5 @@
 // The standardisation and PCA start the learned heads share: hand-computed statistics, the
-// constant-column guard, the principal axis of points on a line, and bad shapes.
+// constant-column guard, the floor for nearly dead columns, the principal axis of points on a line, and bad shapes.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -23,6 +23,24 @@ TEST(Standardisation, HandComputedMeanAndSampleStd) {
   EXPECT_NEAR(z.std(0)[0].item<double>(), 1.0, 1e-6);
   EXPECT_TRUE((z.select(1, 1) == 0).all().item<bool>());
   EXPECT_EQ(s.mean.scalar_type(), torch::kFloat64);  // keeps the rows' dtype
+}
+
+TEST(Standardisation, FloorsANearlyDeadColumnAtOnePercentOfTheMedianDeviation) {
+  // Columns 0-2 live (deviations 1, 2, 3 times that of 0, 1, 2, 3, 4, 5), column 3 a ReLU channel
+  // that fired once, faintly: its own deviation would scale it by ~1e5, the floor by 100 / median.
+  torch::Tensor x = torch::zeros({6, 4}, torch::kFloat64);
+  const torch::Tensor t = torch::arange(6, torch::kFloat64);
+  x.select(1, 0).copy_(t);
+  x.select(1, 1).copy_(2 * t);
+  x.select(1, 2).copy_(3 * t);
+  x[5][3] = 1e-5;
+  const Standardisation s = fit_standardisation(x);
+  const double sd = std::sqrt(17.5 / 5.0);  // of 0..5
+  for (int c = 0; c < 3; ++c)  // live columns: exactly 1 / (std + 1e-6), as before the floor
+    EXPECT_DOUBLE_EQ(s.inv_std[c].item<double>(), 1.0 / (x.select(1, c).std().item<double>() + 1e-6)) << c;
+  // Median of (sd, 2 sd, 3 sd, ~4e-6) is torch's lower middle value, sd; the floor is 0.01 sd.
+  EXPECT_NEAR(s.inv_std[3].item<double>(), 1.0 / (0.01 * sd + 1e-6), 1e-9);
+  EXPECT_LT(s.apply(x).abs().max().item<double>(), 3.0);  // no column swamps the rest
 }
 
 TEST(Standardisation, AppliesToSequencesOfRows) {
