@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Slow end-to-end check of reward learning: a small avoid dataset -> simulated-human triplets ->
 # rapl eval. RAPL's held-out triplet accuracy must beat pretrained-OT's by at least 0.02 and
-# chance (0.5) by at least 0.15 (measured with the shipped backbone: 0.793 vs 0.667,
-# docs/reward-learning.md, "The default backbone becomes recipe P").
+# chance (0.5) by at least 0.15 (measured with the shipped backbone: 0.833 vs 0.653, recipe S,
+# docs/reward-learning.md, "The default backbone becomes recipe S"; P7 before it: 0.793 vs 0.667).
 #   e2e_eval_test.sh <rapl> <backbone.pt>
 set -euo pipefail
 RAPL=$1 BACKBONE=$2
