@@ -24,12 +24,17 @@ struct QuantizedLayer {
 // nearly dead feature that the standardisation folded into the head scales up) rounds every
 // other weight of the row to a few levels. Over scales alpha * max|w| / 127, alpha = 1, 0.98, ...,
 // 0.02, this keeps the one with the least error weighted by each input's mean square on the
-// calibration frames, sum_i E[x_i^2] (w_i - s q_i)^2 (q clamped to [-127, 127]); alpha = 1 unless
-// another is strictly better. Rows with no weight (all zero) keep scale 1.
+// calibration frames, sum_i E[x_i^2] (w_i - s q_i)^2 (q clamped to [-127, 127]); alpha = 1 (the
+// quantize_weights_per_channel_ref scale) unless another is strictly better. A row with no weight
+// (all zero) gets scale 1 and zeros, as there.
 void clip_row(std::span<const float> w, std::span<const double> mean_squares, std::span<std::int8_t> q, float* scale) {
   float max_abs = 0.0f;
   for (float v : w) max_abs = std::max(max_abs, std::abs(v));
-  if (max_abs == 0.0f) return;
+  if (max_abs == 0.0f) {
+    *scale = 1.0f;
+    std::fill(q.begin(), q.end(), std::int8_t{0});
+    return;
+  }
   auto quantized = [&](float s, std::size_t i) {
     return std::clamp(std::round(static_cast<double>(w[i]) / static_cast<double>(s)), -127.0, 127.0);
   };
@@ -58,8 +63,9 @@ QuantizedLayer quantize_layer(const graph::Op& op, float input_scale, const std:
   q.weights.resize(op.weights.size());
   q.scales.resize(cout);
   q.bias.resize(cout);
-  quant::quantize_weights_per_channel_ref(op.weights, q.weights, q.scales);
-  if (input_mean_squares != nullptr) {
+  if (input_mean_squares == nullptr) {
+    quant::quantize_weights_per_channel_ref(op.weights, q.weights, q.scales);
+  } else {
     const std::size_t per = op.weights.size() / cout;
     if (input_mean_squares->size() != per) {
       throw std::invalid_argument("export: op " + op.name + " has " + std::to_string(per) + " inputs but " +

@@ -98,6 +98,31 @@ struct Fidelity {
   double mean_cosine = 0, min_cosine = 1;
 };
 
+// Int8-vs-float cosine of `q` (quantized from `g`) over frame(0) .. frame(n - 1), on the
+// firmware's reference kernels.
+Fidelity int8_fidelity(const graph::FloatGraph& g, const artifact::EncoderGraph& q,
+                       const std::function<std::vector<float>(int)>& frame, int n) {
+  graph::FloatExecutor ex(g);
+  nn::Int8Encoder enc;
+  std::string err;
+  EXPECT_EQ(enc.init(q, nn::Isa::kReference, &err), nn::EncoderStatus::kOk) << err;
+  std::vector<float> out(enc.output_elements());
+  Fidelity fid;
+  double sum = 0;
+  for (int f = 0; f < n; ++f) {
+    const std::vector<float> img = frame(f);
+    ex.run(img);
+    EXPECT_EQ(enc.set_input_real(img), nn::EncoderStatus::kOk);
+    EXPECT_EQ(enc.run(), nn::EncoderStatus::kOk);
+    EXPECT_EQ(enc.output_real(out), nn::EncoderStatus::kOk);
+    const double c = cosine_similarity(out, ex.output());
+    sum += c;
+    fid.min_cosine = std::min(fid.min_cosine, c);
+  }
+  fid.mean_cosine = sum / n;
+  return fid;
+}
+
 Fidelity run_fidelity(CalibrationMethod method, double percentile) {
   const graph::FloatGraph g = mini_resnet(7);
   graph::FloatExecutor ex(g);
@@ -109,25 +134,8 @@ Fidelity run_fidelity(CalibrationMethod method, double percentile) {
     obs.next_frame();
   }
   const artifact::EncoderGraph q = quantize_graph(g, obs.ranges(method, percentile));
-  nn::Int8Encoder enc;
-  std::string err;
-  EXPECT_EQ(enc.init(q, nn::Isa::kReference, &err), nn::EncoderStatus::kOk) << err;
-  Fidelity fid;
-  double sum = 0;
-  const int n = 32;
-  std::vector<float> out(enc.output_elements());
-  for (std::uint32_t f = 1000; f < 1000 + n; ++f) {  // frames never seen by calibration
-    const std::vector<float> img = smooth_image(g, f);
-    ex.run(img);
-    EXPECT_EQ(enc.set_input_real(img), nn::EncoderStatus::kOk);
-    EXPECT_EQ(enc.run(), nn::EncoderStatus::kOk);
-    EXPECT_EQ(enc.output_real(out), nn::EncoderStatus::kOk);
-    const double c = cosine_similarity(out, ex.output());
-    sum += c;
-    fid.min_cosine = std::min(fid.min_cosine, c);
-  }
-  fid.mean_cosine = sum / n;
-  return fid;
+  // Frames never seen by calibration.
+  return int8_fidelity(g, q, [&](int f) { return smooth_image(g, 1000 + static_cast<std::uint32_t>(f)); }, 32);
 }
 
 TEST(QuantizeGraph, Int8EncoderFollowsTheFloatGraph) {
@@ -167,26 +175,6 @@ std::vector<float> live_image(std::mt19937& gen) {  // channels 0-14 in [0, 1], 
   return img;
 }
 
-// Mean int8-vs-float cosine of `q` (quantized from `g`) over frame(0) .. frame(n - 1).
-double int8_mean_cosine(const graph::FloatGraph& g, const artifact::EncoderGraph& q,
-                        const std::function<std::vector<float>(int)>& frame, int n) {
-  graph::FloatExecutor ex(g);
-  nn::Int8Encoder enc;
-  std::string err;
-  EXPECT_EQ(enc.init(q, nn::Isa::kReference, &err), nn::EncoderStatus::kOk) << err;
-  std::vector<float> out(enc.output_elements());
-  double sum = 0;
-  for (int f = 0; f < n; ++f) {
-    const std::vector<float> img = frame(f);
-    ex.run(img);
-    EXPECT_EQ(enc.set_input_real(img), nn::EncoderStatus::kOk);
-    EXPECT_EQ(enc.run(), nn::EncoderStatus::kOk);
-    EXPECT_EQ(enc.output_real(out), nn::EncoderStatus::kOk);
-    sum += cosine_similarity(out, ex.output());
-  }
-  return sum / n;
-}
-
 TEST(QuantizeGraph, ClippedHeadScalesKeepTheLiveWeights) {
   std::mt19937 gen(11);
   const graph::FloatGraph g = head_with_a_dead_input(gen);
@@ -207,8 +195,8 @@ TEST(QuantizeGraph, ClippedHeadScalesKeepTheLiveWeights) {
   const artifact::EncoderGraph plain = quantize_graph(g, ranges);  // max|w| / 127: a step of 1.57
   const artifact::EncoderGraph clipped = quantize_graph(g, ranges, ms);
   std::mt19937 a(5), b(5);  // the same new frames for both
-  const double c_plain = int8_mean_cosine(g, plain, [&](int) { return live_image(a); }, 32);
-  const double c_clipped = int8_mean_cosine(g, clipped, [&](int) { return live_image(b); }, 32);
+  const double c_plain = int8_fidelity(g, plain, [&](int) { return live_image(a); }, 32).mean_cosine;
+  const double c_clipped = int8_fidelity(g, clipped, [&](int) { return live_image(b); }, 32).mean_cosine;
   std::printf("head with a dead input: int8 vs float cosine %.5f at max|w| / 127, %.5f clipped\n", c_plain, c_clipped);
   EXPECT_LT(c_plain, 0.95);  // what the export did before: the live weights round to a few levels
   EXPECT_GT(c_clipped, 0.995);
@@ -233,7 +221,8 @@ TEST(QuantizeGraph, ClippedHeadScalesDoNoHarmWithoutAnOutlier) {
   const artifact::EncoderGraph plain = quantize_graph(g, ranges);
   const artifact::EncoderGraph clipped = quantize_graph(g, ranges, obs.fc_input_mean_squares());
   auto fidelity = [&](const artifact::EncoderGraph& q) {  // frames never seen by calibration
-    return int8_mean_cosine(g, q, [&](int f) { return smooth_image(g, 1000 + static_cast<std::uint32_t>(f)); }, 32);
+    return int8_fidelity(g, q, [&](int f) { return smooth_image(g, 1000 + static_cast<std::uint32_t>(f)); }, 32)
+        .mean_cosine;
   };
   const double c_plain = fidelity(plain), c_clipped = fidelity(clipped);
   std::printf("mini resnet: int8 vs float cosine %.5f at max|w| / 127, %.5f clipped\n", c_plain, c_clipped);
