@@ -13,3 +13,6 @@ rapl_add_cli_test(NAME pretrain_cli_test
 rapl_add_cli_test(NAME reward_targets_test
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/reward_targets_test.sh ${PROJECT_SOURCE_DIR}/scripts/reward-targets
   LABELS unit TIMEOUT 60 PASS_REGEX "all reward-targets checks passed")
+rapl_add_cli_test(NAME scripts_lib_test
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts_lib_test.sh ${PROJECT_SOURCE_DIR}/scripts/lib.sh
+  LABELS unit TIMEOUT 60 PASS_REGEX "all scripts lib checks passed")

@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# scripts/lib.sh's into_place (how the benchmark scripts write each run's folder): a run that
+# succeeds replaces the folder; one that fails leaves the last complete folder as it was.
+#   scripts_lib_test.sh <scripts/lib.sh>
+set -uo pipefail
+WORK=$(mktemp -d)
+trap 'rm -rf "$WORK"' EXIT
+source "$(dirname "$0")/../../support/checks.sh"
+source "$1"
+
+# writer MARK --out DIR: writes DIR/report.md holding MARK; `writer fail --out DIR` writes part
+# of a folder, then fails.
+writer() {
+  mkdir -p "$3"
+  echo "$1" > "$3/report.md"
+  [ "$1" != fail ]
+}
+D=$WORK/runs/avoid-sweep
+expect_ok "first run" into_place "$D" writer one
+[ "$(cat "$D/report.md")" = one ] && pass "first run in place" || fail "first run in place"
+expect_ok "second run" into_place "$D" writer two
+[ "$(cat "$D/report.md")" = two ] && pass "second run replaces the first" || fail "second run replaces the first"
+[ ! -e "$D.partial" ] && pass "no partial folder after success" || fail "partial folder left after success"
+into_place "$D" writer fail && fail "a failing run exits 0" || pass "a failing run exits non-zero"
+[ "$(cat "$D/report.md")" = two ] && pass "a failing run keeps the last complete folder" \
+  || fail "a failing run keeps the last complete folder"
+expect_ok "a run after a failure" into_place "$D" writer three
+[ "$(cat "$D/report.md")" = three ] && pass "a run after a failure replaces the partial one" \
+  || fail "a run after a failure replaces the partial one"
+
+[ "$failures" -eq 0 ] && echo "all scripts lib checks passed"
