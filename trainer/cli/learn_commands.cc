@@ -30,6 +30,8 @@ std::string fmt_weight(double w) {
 // RAPL's head trains on many small tensors, where libtorch's second intra-op thread costs more
 // than it gives (docs/benchmarks.md: 150 avoid triplets, 53.9 s on one thread, 71.1 s on two).
 constexpr const char* kThreadsHelp = "intra-op threads (1 is fastest here; results are deterministic per thread count)";
+constexpr const char* kValHelp =
+    "fraction of the triplets held back for validation (best-epoch selection), in [0, 1); at least one is held back";
 constexpr const char* kFrameStrideHelp =
     "training steps see every k-th frame of each video and demo, from a random offset; validation and the reward use "
     "all (0: 1 for the head alone, 3 with --last-stage unless --time-weight is set)";
@@ -182,7 +184,7 @@ void add_learn_commands(CLI::App& app, int* /*status*/) {
   rapl_cmd->add_option("--lr", t->options.learning_rate, "Adam learning rate")->capture_default_str();
   rapl_cmd->add_option("--batch", t->options.batch, "triplets per step")->capture_default_str();
   rapl_cmd->add_option("--epochs", t->options.epochs, "epochs")->capture_default_str();
-  rapl_cmd->add_option("--val", t->options.validation_fraction, "validation fraction")->capture_default_str();
+  rapl_cmd->add_option("--val", t->options.validation_fraction, kValHelp)->capture_default_str();
   rapl_cmd->add_option("--anchor", t->options.anchor_weight, "pull towards the PCA initialisation")->capture_default_str();
   rapl_cmd->add_option("--frame-weight", t->options.frame_weight,
                        "weight of the term keeping each video's frame-to-frame costs at the PCA start's")
@@ -218,6 +220,7 @@ void add_learn_commands(CLI::App& app, int* /*status*/) {
       throw std::runtime_error("the loss's demo-anchored term (--demo-weight " + fmt_weight(t->options.demo_weight) +
                                ") needs --demos, the expert demos the reward is taken against; "
                                "--demo-weight 0 trains on the paper's loss alone");
+    learn::check_validation_fraction(t->options.validation_fraction);  // before any feature is computed
     t->options.progress = !t->quiet;
     torch::set_num_threads(t->threads);
     auto backbone = graph::load_backbone_any(t->backbone);
@@ -293,6 +296,7 @@ void add_learn_commands(CLI::App& app, int* /*status*/) {
   auto report_dir = std::make_shared<fs::path>();
   auto equiet = std::make_shared<bool>(false);
   auto ethreads = std::make_shared<int>(1);
+  auto eval_val = std::make_shared<double>(e->rapl.validation_fraction);
   CLI::App* eval = app.add_subcommand(
       "eval", "train RAPL and RLHF over a triplet-count sweep and score every method on held-out videos");
   eval->add_option("--data", e->data, "training dataset (the preferences refer to it)")->required();
@@ -308,6 +312,8 @@ void add_learn_commands(CLI::App& app, int* /*status*/) {
   eval->add_option("--loss-epsilon", e->rapl.loss_epsilon, "epsilon of RAPL's training loss (0: --epsilon)")->capture_default_str();
   eval->add_option("--dim", e->rapl.embedding_dim, "RAPL embedding dimension")->capture_default_str();
   eval->add_option("--epochs", e->rapl.epochs, "RAPL epochs")->capture_default_str();
+  eval->add_option("--val", *eval_val, std::string(kValHelp) + ", of each seed's subset, for RAPL, the variant and RLHF")
+      ->capture_default_str();
   eval->add_option("--rlhf-epochs", e->rlhf.epochs, "RLHF epochs")->capture_default_str();
   eval->add_option("--lr", e->rapl.learning_rate, "RAPL Adam learning rate")->capture_default_str();
   eval->add_option("--anchor", e->rapl.anchor_weight, "RAPL L2 pull of the head towards its PCA start")->capture_default_str();
@@ -338,15 +344,20 @@ void add_learn_commands(CLI::App& app, int* /*status*/) {
   eval->add_option("--out", *report_dir, "report folder to write (must not exist)")->required();
   eval->add_option("--threads", *ethreads, kThreadsHelp)->check(CLI::Range(1, 256))->capture_default_str();
   eval->add_flag("-q,--quiet", *equiet, "no progress lines");
-  eval->callback([e, report_dir, equiet, ethreads] {
+  eval->callback([e, report_dir, equiet, ethreads, eval_val] {
     e->progress = !*equiet;
+    e->rapl.validation_fraction = e->rlhf.validation_fraction = *eval_val;
     torch::set_num_threads(*ethreads);
     const auto result = learn::run_experiment(*e);
     learn::write_experiment_report(result, *e, *report_dir);
-    for (const auto& row : result.rows)
-      std::printf("%-28s %4s triplets  rho %.3f +- %.3f  tau %.3f  triplet acc %.3f\n", row.method.c_str(),
+    for (const auto& row : result.rows) {
+      std::printf("%-28s %4s triplets  rho %.3f +- %.3f  tau %.3f  triplet acc %.3f", row.method.c_str(),
                   row.triplets ? std::to_string(row.triplets).c_str() : "-", row.rho_mean, row.rho_std,
                   row.tau_mean, row.accuracy_mean);
+      if (std::isfinite(row.validation_loss))
+        std::printf("  val loss %.4f acc %.3f", row.validation_loss, row.validation_accuracy);
+      std::printf("\n");
+    }
     std::printf("wrote %s/report.md\n", report_dir->c_str());
   });
 }

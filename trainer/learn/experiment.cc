@@ -22,6 +22,21 @@ std::vector<double> to_vector(const torch::Tensor& t) {
   return {c.data_ptr<double>(), c.data_ptr<double>() + c.numel()};
 }
 
+// `row` with the mean over seeds of each training's kept-epoch validation loss and accuracy.
+ExperimentRow with_validation(ExperimentRow row, const std::vector<RaplTrainHistory>& histories) {
+  std::vector<double> loss, accuracy;
+  for (const auto& h : histories) {
+    if (h.best_epoch < 0) continue;
+    loss.push_back(h.val_loss.at(static_cast<std::size_t>(h.best_epoch)));
+    accuracy.push_back(h.val_accuracy.at(static_cast<std::size_t>(h.best_epoch)));
+  }
+  if (!loss.empty()) {
+    row.validation_loss = stats::mean(loss);
+    row.validation_accuracy = stats::mean(accuracy);
+  }
+  return row;
+}
+
 ExperimentRow summarise(std::string method, int triplets, std::vector<MethodScore> scores) {
   ExperimentRow row;
   row.method = std::move(method);
@@ -141,8 +156,11 @@ std::vector<ReportVideo> pick_report_videos(const data::Manifest& manifest, cons
 }
 
 ExperimentResult run_experiment(const ExperimentOptions& o) {
-  // A schedule train_rapl would refuse is refused before any feature is computed.
+  // A schedule or validation fraction train_rapl / train_rlhf would refuse is refused before
+  // any feature is computed.
   (void)resolved(o.rapl, o.last_stage);
+  check_validation_fraction(o.rapl.validation_fraction);
+  check_validation_fraction(o.rlhf.validation_fraction);
   auto backbone = load_backbone(o.backbone);
   const fs::path eval_dir = o.eval_data.empty() ? o.data : o.eval_data;
   const fs::path eval_demo_dir = o.eval_demos.empty() ? o.demos : o.eval_demos;
@@ -276,6 +294,7 @@ ExperimentResult run_experiment(const ExperimentOptions& o) {
       throw std::runtime_error(o.prefs.string() + " has " + std::to_string(all_triplets.size()) +
                                " triplets; the sweep asks for " + std::to_string(n));
     std::vector<MethodScore> rapl_scores, rlhf_scores, last_stage_scores;
+    std::vector<RaplTrainHistory> rapl_histories, last_stage_histories;
     for (int s = 0; s < o.seeds; ++s) {
       const std::uint64_t seed = mix_seed(o.seed, static_cast<std::uint64_t>(n) * 1000 + s);
       Rng rng(seed);
@@ -285,7 +304,7 @@ ExperimentResult run_experiment(const ExperimentOptions& o) {
       RaplTrainOptions ro = o.rapl;
       ro.seed = seed;
       ro.progress = false;
-      const RaplModel m = for_eval(train_rapl(train, subset, ro, nullptr, train_demo_feats), demo_feats);
+      const RaplModel m = for_eval(train_rapl(train, subset, ro, &rapl_histories.emplace_back(), train_demo_feats), demo_feats);
       const RewardFn rapl_reward = [&](const std::string&, const torch::Tensor& x) {
         return to_vector(ot_reward(m, x, demo_feats, nullptr)); };
       rapl_scores.push_back(score_method("rapl", rapl_reward, eval, heldout, gt, heldout_triplets));
@@ -296,7 +315,8 @@ ExperimentResult run_experiment(const ExperimentOptions& o) {
         add_model_couplings("rapl", n, m);
       }
       if (o.last_stage) {
-        const RaplModel ls = for_eval(train_rapl(train_maps, subset, ro, nullptr, train_demo_maps, backbone.get()), demo_maps);
+        const RaplModel ls = for_eval(train_rapl(train_maps, subset, ro, &last_stage_histories.emplace_back(),
+                                                 train_demo_maps, backbone.get()), demo_maps);
         const RewardFn ls_reward = [&](const std::string& id, const torch::Tensor&) {
           return to_vector(ot_reward(ls, eval_maps.at(id).features, demo_maps, nullptr)); };
         last_stage_scores.push_back(score_method("rapl-last-stage", ls_reward, eval, heldout, gt, heldout_triplets));
@@ -317,8 +337,9 @@ ExperimentResult run_experiment(const ExperimentOptions& o) {
         std::fprintf(stderr, ", rlhf rho %.3f\n", rlhf_scores.back().rho_mean);
       }
     }
-    result.rows.push_back(summarise("rapl", n, rapl_scores));
-    if (o.last_stage) result.rows.push_back(summarise("rapl-last-stage", n, last_stage_scores));
+    result.rows.push_back(with_validation(summarise("rapl", n, rapl_scores), rapl_histories));
+    if (o.last_stage)
+      result.rows.push_back(with_validation(summarise("rapl-last-stage", n, last_stage_scores), last_stage_histories));
     result.rows.push_back(summarise("rlhf", n, rlhf_scores));
   }
   for (auto& v : result.videos)  // the ceiling last, after the methods
@@ -367,6 +388,10 @@ void write_experiment_report(const ExperimentResult& r, const ExperimentOptions&
     x["rho_std"] = row.rho_std;
     x["kendall_tau"] = row.tau_mean;
     x["triplet_accuracy"] = row.accuracy_mean;
+    if (std::isfinite(row.validation_loss)) {
+      x["validation_loss"] = row.validation_loss;
+      x["validation_accuracy"] = row.validation_accuracy;
+    }
     x["videos"] = row.per_seed.empty() ? 0 : row.per_seed.front().videos;
     x["skipped_constant_gt"] = row.per_seed.empty() ? 0 : row.per_seed.front().skipped;
     x["rho_by_category"] = nlohmann::ordered_json::object();
@@ -515,13 +540,17 @@ void write_experiment_report(const ExperimentResult& r, const ExperimentOptions&
   schedule("RAPL", head);
   if (o.last_stage) schedule("rapl-last-stage", stage);
   md << ".\n\n"
-     << "| method | triplets | Spearman rho (mean +- std over seeds) | Kendall tau (returns) | held-out triplet accuracy |\n"
-     << "| --- | --- | --- | --- | --- |\n";
-  char line[256];
+     << "| method | triplets | Spearman rho (mean +- std over seeds) | Kendall tau (returns) | held-out triplet accuracy "
+        "| validation loss / accuracy (RAPL, kept epoch) |\n"
+     << "| --- | --- | --- | --- | --- | --- |\n";
+  char line[320];
   for (const auto& row : r.rows) {
-    std::snprintf(line, sizeof line, "| %s | %s | %.3f +- %.3f | %.3f | %.3f |\n", row.method.c_str(),
+    char validation[64] = "-";
+    if (std::isfinite(row.validation_loss))
+      std::snprintf(validation, sizeof validation, "%.4f / %.3f", row.validation_loss, row.validation_accuracy);
+    std::snprintf(line, sizeof line, "| %s | %s | %.3f +- %.3f | %.3f | %.3f | %s |\n", row.method.c_str(),
                   row.triplets ? std::to_string(row.triplets).c_str() : "-", row.rho_mean, row.rho_std,
-                  row.tau_mean, row.accuracy_mean);
+                  row.tau_mean, row.accuracy_mean, validation);
     md << line;
   }
   // Per category of the held-out videos, in a fixed order (then any other category); the header

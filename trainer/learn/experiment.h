@@ -7,6 +7,7 @@
 /// scores use only held-out episodes of the evaluation dataset (by default the same dataset;
 /// another embodiment's dataset and demos for the cross-embodiment run).
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <string>
 #include <vector>
@@ -48,6 +49,11 @@ struct ExperimentRow {
   /// Per manifest category of the held-out videos: the mean over seeds of the per-seed mean rho
   /// (MethodScore::rho_by_category); a category is present when every seed has it.
   std::map<std::string, double> rho_by_category;
+  /// RAPL's rows (rapl, rapl-last-stage): the mean over seeds of the kept epoch's validation
+  /// loss and accuracy, on the triplets each seed held back from its training subset (what
+  /// `rapl train rapl` prints; what a user can tune on). NaN for the other methods.
+  double validation_loss = std::numeric_limits<double>::quiet_NaN();
+  double validation_accuracy = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// A method's per-frame reward of one report video, in the method's own units (the figure

@@ -1,5 +1,6 @@
 #include "trainer/learn/rapl_model.h"
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <limits>
@@ -285,6 +286,22 @@ void check_triplets(const DatasetFeatures& f, const std::vector<prefs::Triplet>&
   check_finite(f);
 }
 
+void check_validation_fraction(double fraction) {
+  if (!std::isfinite(fraction) || fraction < 0 || fraction >= 1) {
+    std::ostringstream m;
+    m << "validation fraction must be in [0, 1), not " << fraction;
+    throw std::invalid_argument(m.str());
+  }
+}
+
+ValidationSplit split_validation(const std::vector<prefs::Triplet>& shuffled, double fraction) {
+  check_validation_fraction(fraction);
+  if (shuffled.size() < 2) throw std::invalid_argument("need at least 2 triplets to train");
+  const auto n = static_cast<long>(shuffled.size());
+  const long n_val = std::clamp(std::lround(fraction * static_cast<double>(n)), 1L, n - 1);
+  return {{shuffled.begin(), shuffled.begin() + n_val}, {shuffled.begin() + n_val, shuffled.end()}};
+}
+
 torch::Tensor RaplModel::pooled(const torch::Tensor& x) const {
   if (!last_stage) return x;
   std::vector<long> shape(x.sizes().begin(), x.sizes().end());
@@ -503,9 +520,9 @@ RaplModel train_rapl(const DatasetFeatures& f, const std::vector<prefs::Triplet>
   // Split triplets into training and validation (seeded shuffle).
   std::vector<prefs::Triplet> shuffled = triplets;
   for (std::size_t i = shuffled.size(); i > 1; --i) std::swap(shuffled[i - 1], shuffled[rng.below(i)]);
-  const std::size_t n_val = std::max<std::size_t>(1, static_cast<std::size_t>(std::lround(o.validation_fraction * shuffled.size())));
-  const std::vector<prefs::Triplet> val(shuffled.begin(), shuffled.begin() + static_cast<long>(n_val));
-  std::vector<prefs::Triplet> train(shuffled.begin() + static_cast<long>(n_val), shuffled.end());
+  ValidationSplit split = split_validation(shuffled, o.validation_fraction);
+  const std::vector<prefs::Triplet> val = std::move(split.validation);
+  std::vector<prefs::Triplet> train = std::move(split.train);
 
   m.backbone_topology = f.topology;
   m.backbone_digest = f.digest;

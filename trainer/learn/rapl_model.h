@@ -213,6 +213,19 @@ void check_finite(const DatasetFeatures& features);
 /// episode, or check_finite's message.
 void check_triplets(const DatasetFeatures& features, const std::vector<prefs::Triplet>& triplets);
 
+/// @throws std::invalid_argument naming the value when a validation fraction is not finite or
+/// outside [0, 1).
+void check_validation_fraction(double fraction);
+
+/// The triplets held back for validation and those trained on: the first
+/// round(fraction * n) of `shuffled` (at least 1, and at most n - 1 so that one is trained on)
+/// and the rest. @throws std::invalid_argument for fewer than 2 triplets, or as
+/// check_validation_fraction.
+struct ValidationSplit {
+  std::vector<prefs::Triplet> validation, train;
+};
+ValidationSplit split_validation(const std::vector<prefs::Triplet>& shuffled, double fraction);
+
 /// The paper's Bradley-Terry term of the training loss, the mean over `triplets` of
 /// -log(e^-d_c / (e^-d_c + e^-d_f)) with d the OT distances to the anchor (differentiable).
 torch::Tensor preference_loss(const RaplModel& model, const DatasetFeatures& features,

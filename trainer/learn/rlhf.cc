@@ -44,9 +44,9 @@ RlhfModel train_rlhf(const DatasetFeatures& f, const std::vector<prefs::Triplet>
   Rng rng(o.seed);
   std::vector<prefs::Triplet> shuffled = triplets;
   for (std::size_t i = shuffled.size(); i > 1; --i) std::swap(shuffled[i - 1], shuffled[rng.below(i)]);
-  const std::size_t n_val = std::max<std::size_t>(1, static_cast<std::size_t>(std::lround(o.validation_fraction * shuffled.size())));
-  const std::vector<prefs::Triplet> val(shuffled.begin(), shuffled.begin() + static_cast<long>(n_val));
-  std::vector<prefs::Triplet> train(shuffled.begin() + static_cast<long>(n_val), shuffled.end());
+  ValidationSplit split = split_validation(shuffled, o.validation_fraction);
+  const std::vector<prefs::Triplet> val = std::move(split.validation);
+  std::vector<prefs::Triplet> train = std::move(split.train);
 
   RlhfModel m;
   std::set<std::string> seen;

@@ -41,6 +41,8 @@ expect_fail "a frame stride with the time-contrastive term" "a frame stride abov
   "$RAPL" train rapl -q --data "$D" --prefs "$WORK/p.jsonl" --backbone "$BACKBONE" --demos "$E" --frame-stride 2 --time-weight 1 --out "$WORK/no.pt"
 expect_fail "patience below -1" "--patience: Value -2 not in range -1 to 100000" \
   "$RAPL" train rapl -q --data "$D" --prefs "$WORK/p.jsonl" --backbone "$BACKBONE" --demos "$E" --patience -2 --out "$WORK/no.pt"
+expect_fail "a validation fraction of 1" "validation fraction must be in \[0, 1\), not 1$" \
+  "$RAPL" train rapl -q --data "$D" --prefs "$WORK/p.jsonl" --backbone "$BACKBONE" --demos "$E" --val 1 --out "$WORK/no.pt"
 [ ! -e "$WORK/no.pt" ] && pass "refused schedules wrote no model" || fail "refused training wrote $WORK/no.pt"
 expect_ok "export" "$RAPL" export -q --model "$M" --demos "$E" --calib-data "$D" --calib-frames 64 --out "$A"
 out=$("$RAPL" inspect "$A")
@@ -111,6 +113,9 @@ expect_fail "train on 112x112 videos against 96x96 demos" "experts-96: its video
 [ ! -e "$WORK/no.pt" ] && pass "refused training wrote no model" || fail "refused training wrote $WORK/no.pt"
 expect_fail "eval against 96x96 demos" "experts-96: its videos are 96x96 but .*avoid's are 112x112" \
   "$RAPL" eval -q --data "$D" --demos "$E" --eval-demos "$E96" --prefs "$WORK/p.jsonl" --backbone "$BACKBONE" \
+  --triplets 10 --seeds 1 --out "$WORK/no-report"
+expect_fail "eval with a negative validation fraction" "validation fraction must be in \[0, 1\), not -0.2" \
+  "$RAPL" eval -q --data "$D" --demos "$E" --prefs "$WORK/p.jsonl" --backbone "$BACKBONE" --val -0.2 \
   --triplets 10 --seeds 1 --out "$WORK/no-report"
 [ ! -e "$WORK/no-report" ] && pass "refused eval wrote no report" || fail "refused eval wrote $WORK/no-report"
 expect_fail "export against 96x96 demos and calibration frames" "experts-96: the model was trained on 112x112 frames" \
@@ -183,6 +188,21 @@ rows = {(r["method"], r["triplets"]) for r in j["rows"]}
 schedule = (j["rapl_frame_stride"], j["rapl_patience"], j["rapl_last_stage_frame_stride"], j["rapl_last_stage_patience"])
 sys.exit(0 if {("rapl", 10), ("rapl-last-stage", 10), ("rlhf", 10)} <= rows and schedule == (1, 0, 3, 10) else 1)
 PY
+# Each RAPL row carries its kept epoch's validation loss and accuracy (2 of the 10 triplets held
+# back: accuracy 0, 0.5 or 1); the other rows have none.
+python3 - "$WORK/report/report.json" <<'PY' && pass "report rows: RAPL's validation loss and accuracy" || fail "validation figures in report.json"
+import json, math, sys
+rows = json.load(open(sys.argv[1]))["rows"]
+ok = True
+for r in rows:
+    rapl = r["method"] in ("rapl", "rapl-last-stage")
+    ok &= ("validation_loss" in r) == rapl
+    if rapl:
+        ok &= math.isfinite(r["validation_loss"]) and r["validation_loss"] > 0 and r["validation_accuracy"] in (0, 0.5, 1)
+sys.exit(0 if ok else 1)
+PY
+grep -Eq '^rapl-last-stage +10 triplets  rho .*  triplet acc [0-9.]+  val loss [0-9.]+ acc [0-9.]+$' <<<"$out" \
+  && pass "eval prints the variant's validation figures" || fail "eval rows: $out"
 
 # The grid readout (small-resnet-grid2, 2 x 2 average pools, 512-d): the export turns the pools
 # into an averaging convolution, and the runtime's int8 rewards follow the trainer's, head-only

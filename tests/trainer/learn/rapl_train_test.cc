@@ -598,6 +598,11 @@ TEST(RaplTrain, BadInputIsRefused) {
   refused([](RaplTrainOptions& x) { x.patience = -2; });
   refused([](RaplTrainOptions& x) { x.epochs = 0; });
   refused([](RaplTrainOptions& x) { x.batch = 0; });
+  // A validation fraction outside [0, 1) would leave no triplet to train on (or read past the end).
+  refused([](RaplTrainOptions& x) { x.validation_fraction = 1; });
+  refused([](RaplTrainOptions& x) { x.validation_fraction = 1.5; });
+  refused([](RaplTrainOptions& x) { x.validation_fraction = -0.1; });
+  refused([](RaplTrainOptions& x) { x.validation_fraction = std::nan(""); });
   // NaN in features is refused up front, naming episode and frame.
   DatasetFeatures bad = synthetic(10, 9);
   bad.episodes[2].features[5][3] = std::nan("");
@@ -630,6 +635,32 @@ TEST(RaplTrain, BadInputIsRefused) {
         std::string(e.what()),
         std::regex("^training diverged: validation loss is (-?nan|-?inf) at epoch 1 \\(counted from 1\\), after its last step")))
         << e.what();
+  }
+}
+
+// The split both trainers use: round(fraction * n) held back, at least one and never all.
+TEST(RaplTrain, ValidationSplitHoldsBackAtLeastOneAndTrainsOnAtLeastOne) {
+  std::vector<prefs::Triplet> ts(10);
+  for (int i = 0; i < 10; ++i) ts[static_cast<std::size_t>(i)].anchor = "ep-" + std::to_string(i);
+  const auto sizes = [&](std::size_t n, double fraction) {
+    const ValidationSplit s = split_validation({ts.begin(), ts.begin() + static_cast<long>(n)}, fraction);
+    return std::pair{s.validation.size(), s.train.size()};
+  };
+  EXPECT_EQ(sizes(10, 0.2), (std::pair<std::size_t, std::size_t>{2, 8}));
+  EXPECT_EQ(sizes(10, 0.25), (std::pair<std::size_t, std::size_t>{3, 7}));  // 2.5 rounds up
+  EXPECT_EQ(sizes(10, 0), (std::pair<std::size_t, std::size_t>{1, 9}));
+  EXPECT_EQ(sizes(10, 0.99), (std::pair<std::size_t, std::size_t>{9, 1}));
+  EXPECT_EQ(sizes(2, 0.9), (std::pair<std::size_t, std::size_t>{1, 1}));
+  const ValidationSplit s = split_validation(ts, 0.3);  // the first ones are held back, in order
+  EXPECT_EQ(s.validation.front().anchor, "ep-0");
+  EXPECT_EQ(s.validation.back().anchor, "ep-2");
+  EXPECT_EQ(s.train.front().anchor, "ep-3");
+  EXPECT_THROW(split_validation({ts.front()}, 0.2), std::invalid_argument);
+  try {
+    split_validation(ts, 1);
+    FAIL() << "expected a fraction of 1 to be refused";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_EQ(std::string(e.what()), "validation fraction must be in [0, 1), not 1");
   }
 }
 
@@ -674,6 +705,11 @@ TEST(Rlhf, BadInputIsRefused) {
   refused({{"ep-1000", "ep-1001", "ep-1002", "", "", ""}, {"ep-1003", "ep-1004", "ep-1003", "", "", ""}},
           "triplet 2 (ep-1003, ep-1004, ep-1003) names an episode twice");
   EXPECT_THROW(train_rlhf(f, triplets(f, 1, false, 1), o), std::runtime_error);
+  for (double fraction : {1.0, -0.5, std::nan("")}) {
+    RlhfTrainOptions bad_fraction = o;
+    bad_fraction.validation_fraction = fraction;
+    EXPECT_THROW(train_rlhf(f, triplets(f, 5, false, 1), bad_fraction), std::invalid_argument) << fraction;
+  }
   DatasetFeatures bad = synthetic(10, 9);
   bad.episodes[2].features[5][3] = std::nan("");
   EXPECT_THROW(train_rlhf(bad, triplets(bad, 20, false, 2), o), std::runtime_error);

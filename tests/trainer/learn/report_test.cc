@@ -224,6 +224,8 @@ learn::ExperimentResult synthetic_result() {
             row("ceiling:oracle-embedding-ot", 0, 0.95, 0), row("ceiling:linear-probe", 0, 0.6, 0),
             row("rapl", 25, 0.45, 0.05), row("rlhf", 25, 0.2, 0.1), row("rapl", 50, 0.5, 0.04),
             row("rlhf", 50, 0.4, 0.08)};
+  r.rows[5].validation_loss = 0.7514;  // rapl 25: its seeds' kept-epoch validation figures
+  r.rows[5].validation_accuracy = 0.8;
   for (const char* role : {"preferred", "disliked"}) {
     learn::ReportVideo v;
     v.role = role;
@@ -286,6 +288,12 @@ TEST(ExperimentReport, WritesEveryFileReportMdLinks) {
   EXPECT_EQ(j["figure_videos"][0]["reward_curves"][2]["reward"].size(), 10u);
   EXPECT_EQ(j["rows"].size(), r.rows.size());
   EXPECT_NEAR(j["rows"][5]["rho_by_category"]["disliked"].get<double>(), 0.20, 1e-12);  // rapl 25
+  // Validation figures where a row has them (RAPL's), absent elsewhere; "-" in the table.
+  EXPECT_DOUBLE_EQ(j["rows"][5]["validation_loss"].get<double>(), 0.7514);
+  EXPECT_DOUBLE_EQ(j["rows"][5]["validation_accuracy"].get<double>(), 0.8);
+  EXPECT_FALSE(j["rows"][6].contains("validation_loss"));
+  EXPECT_NE(md.find("| rapl | 25 | 0.450 +- 0.050 | 0.000 | 0.000 | 0.7514 / 0.800 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| rlhf | 25 | 0.200 +- 0.100 | 0.000 | 0.000 | - |"), std::string::npos) << md;
   // The per-category table: preferred before disliked, with the videos per category.
   const auto table = md.find("| method | triplets | preferred (1) | disliked (1) |");
   ASSERT_NE(table, std::string::npos) << md;
