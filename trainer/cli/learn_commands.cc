@@ -355,7 +355,8 @@ void add_learn_commands(CLI::App& app, int* /*status*/) {
                   row.triplets ? std::to_string(row.triplets).c_str() : "-", row.rho_mean, row.rho_std,
                   row.tau_mean, row.accuracy_mean);
       if (std::isfinite(row.validation_loss))
-        std::printf("  val loss %.4f acc %.3f", row.validation_loss, row.validation_accuracy);
+        std::printf("  val loss %.4f acc %.3f return acc %.3f", row.validation_loss, row.validation_accuracy,
+                    row.validation_return_accuracy);
       std::printf("\n");
     }
     std::printf("wrote %s/report.md\n", report_dir->c_str());

@@ -22,18 +22,23 @@ std::vector<double> to_vector(const torch::Tensor& t) {
   return {c.data_ptr<double>(), c.data_ptr<double>() + c.numel()};
 }
 
-// `row` with the mean over seeds of each training's kept-epoch validation loss and accuracy.
+// `row` with the mean over seeds of each training's kept-epoch validation loss, accuracy and
+// return accuracy (the last when the training had demos).
 ExperimentRow with_validation(ExperimentRow row, const std::vector<RaplTrainHistory>& histories) {
-  std::vector<double> loss, accuracy;
+  std::vector<double> loss, accuracy, return_accuracy;
   for (const auto& h : histories) {
     if (h.best_epoch < 0) continue;
-    loss.push_back(h.val_loss.at(static_cast<std::size_t>(h.best_epoch)));
-    accuracy.push_back(h.val_accuracy.at(static_cast<std::size_t>(h.best_epoch)));
+    const auto best = static_cast<std::size_t>(h.best_epoch);
+    loss.push_back(h.val_loss.at(best));
+    accuracy.push_back(h.val_accuracy.at(best));
+    if (best < h.val_return_accuracy.size()) return_accuracy.push_back(h.val_return_accuracy[best]);
   }
   if (!loss.empty()) {
     row.validation_loss = stats::mean(loss);
     row.validation_accuracy = stats::mean(accuracy);
   }
+  if (!return_accuracy.empty() && return_accuracy.size() == loss.size())
+    row.validation_return_accuracy = stats::mean(return_accuracy);
   return row;
 }
 
@@ -358,6 +363,8 @@ void write_experiment_report(const ExperimentResult& r, const ExperimentOptions&
   j["eval_set"] = r.eval_set;
   j["heldout_videos"] = r.heldout_videos;
   j["seeds"] = o.seeds;
+  j["validation_fraction"] = o.rapl.validation_fraction;
+  j["rlhf_validation_fraction"] = o.rlhf.validation_fraction;
   j["epsilon"] = o.rapl.epsilon;
   j["embedding_dim"] = o.rapl.embedding_dim;
   j["rapl_loss_epsilon"] = o.rapl.loss_epsilon > 0 ? o.rapl.loss_epsilon : o.rapl.epsilon;
@@ -391,6 +398,7 @@ void write_experiment_report(const ExperimentResult& r, const ExperimentOptions&
     if (std::isfinite(row.validation_loss)) {
       x["validation_loss"] = row.validation_loss;
       x["validation_accuracy"] = row.validation_accuracy;
+      if (std::isfinite(row.validation_return_accuracy)) x["validation_return_accuracy"] = row.validation_return_accuracy;
     }
     x["videos"] = row.per_seed.empty() ? 0 : row.per_seed.front().videos;
     x["skipped_constant_gt"] = row.per_seed.empty() ? 0 : row.per_seed.front().skipped;
@@ -518,7 +526,8 @@ void write_experiment_report(const ExperimentResult& r, const ExperimentOptions&
 
   std::ofstream md(tmp / "report.md");
   md << "# RAPL evaluation\n\nTrained on `" << r.train_set << "`, scored on " << r.heldout_videos
-     << " held-out videos of `" << r.eval_set << "`; " << o.seeds << " seeds; eps = " << o.rapl.epsilon
+     << " held-out videos of `" << r.eval_set << "`; " << o.seeds << " seeds, each holding back "
+     << o.rapl.validation_fraction << " of its triplets for validation; eps = " << o.rapl.epsilon
      << ", embedding " << o.rapl.embedding_dim << "-d";
   if (o.rapl.loss_epsilon > 0 && o.rapl.loss_epsilon != o.rapl.epsilon) md << "; RAPL's loss at eps = " << o.rapl.loss_epsilon;
   if (o.rapl.demo_weight > 0)
@@ -541,13 +550,14 @@ void write_experiment_report(const ExperimentResult& r, const ExperimentOptions&
   if (o.last_stage) schedule("rapl-last-stage", stage);
   md << ".\n\n"
      << "| method | triplets | Spearman rho (mean +- std over seeds) | Kendall tau (returns) | held-out triplet accuracy "
-        "| validation loss / accuracy (RAPL, kept epoch) |\n"
+        "| validation loss / triplet accuracy / return accuracy (RAPL, kept epoch) |\n"
      << "| --- | --- | --- | --- | --- | --- |\n";
   char line[320];
   for (const auto& row : r.rows) {
     char validation[64] = "-";
     if (std::isfinite(row.validation_loss))
-      std::snprintf(validation, sizeof validation, "%.4f / %.3f", row.validation_loss, row.validation_accuracy);
+      std::snprintf(validation, sizeof validation, "%.4f / %.3f / %.3f", row.validation_loss, row.validation_accuracy,
+                    row.validation_return_accuracy);
     std::snprintf(line, sizeof line, "| %s | %s | %.3f +- %.3f | %.3f | %.3f | %s |\n", row.method.c_str(),
                   row.triplets ? std::to_string(row.triplets).c_str() : "-", row.rho_mean, row.rho_std,
                   row.tau_mean, row.accuracy_mean, validation);

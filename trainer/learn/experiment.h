@@ -50,10 +50,14 @@ struct ExperimentRow {
   /// (MethodScore::rho_by_category); a category is present when every seed has it.
   std::map<std::string, double> rho_by_category;
   /// RAPL's rows (rapl, rapl-last-stage): the mean over seeds of the kept epoch's validation
-  /// loss and accuracy, on the triplets each seed held back from its training subset (what
-  /// `rapl train rapl` prints; what a user can tune on). NaN for the other methods.
+  /// figures, on the triplets each seed held back from its training subset (what `rapl train
+  /// rapl` prints; what a user without GT can tune on): the loss, the triplet accuracy (closer
+  /// video nearer the anchor in OT distance than the farther) and the return accuracy (closer
+  /// video's OT reward return against the closest demo above the farther's, the measure of the
+  /// held-out triplet accuracy). NaN for the other methods.
   double validation_loss = std::numeric_limits<double>::quiet_NaN();
   double validation_accuracy = std::numeric_limits<double>::quiet_NaN();
+  double validation_return_accuracy = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// A method's per-frame reward of one report video, in the method's own units (the figure

@@ -188,21 +188,26 @@ rows = {(r["method"], r["triplets"]) for r in j["rows"]}
 schedule = (j["rapl_frame_stride"], j["rapl_patience"], j["rapl_last_stage_frame_stride"], j["rapl_last_stage_patience"])
 sys.exit(0 if {("rapl", 10), ("rapl-last-stage", 10), ("rlhf", 10)} <= rows and schedule == (1, 0, 3, 10) else 1)
 PY
-# Each RAPL row carries its kept epoch's validation loss and accuracy (2 of the 10 triplets held
-# back: accuracy 0, 0.5 or 1); the other rows have none.
-python3 - "$WORK/report/report.json" <<'PY' && pass "report rows: RAPL's validation loss and accuracy" || fail "validation figures in report.json"
+# Each RAPL row carries its kept epoch's validation loss and accuracies (2 of the 10 triplets
+# held back: accuracies 0, 0.5 or 1); the other rows have none.
+python3 - "$WORK/report/report.json" <<'PY' && pass "report rows: RAPL's validation figures" || fail "validation figures in report.json"
 import json, math, sys
-rows = json.load(open(sys.argv[1]))["rows"]
-ok = True
-for r in rows:
+j = json.load(open(sys.argv[1]))
+ok = j["validation_fraction"] == 0.2
+for r in j["rows"]:
     rapl = r["method"] in ("rapl", "rapl-last-stage")
-    ok &= ("validation_loss" in r) == rapl
+    ok &= ("validation_loss" in r) == rapl and ("validation_return_accuracy" in r) == rapl
     if rapl:
-        ok &= math.isfinite(r["validation_loss"]) and r["validation_loss"] > 0 and r["validation_accuracy"] in (0, 0.5, 1)
+        ok &= math.isfinite(r["validation_loss"]) and r["validation_loss"] > 0
+        ok &= r["validation_accuracy"] in (0, 0.5, 1) and r["validation_return_accuracy"] in (0, 0.5, 1)
 sys.exit(0 if ok else 1)
 PY
-grep -Eq '^rapl-last-stage +10 triplets  rho .*  triplet acc [0-9.]+  val loss [0-9.]+ acc [0-9.]+$' <<<"$out" \
-  && pass "eval prints the variant's validation figures" || fail "eval rows: $out"
+for method in rapl rapl-last-stage; do
+  grep -Eq "^$method +10 triplets  rho .*  triplet acc [0-9.]+  val loss [0-9.]+ acc [0-9.]+ return acc [0-9.]+\$" <<<"$out" \
+    && pass "eval prints $method's validation figures" || fail "eval rows: $out"
+done
+grep -Eq '^rlhf +10 triplets .*val' <<<"$out" && fail "eval prints validation figures for rlhf" \
+  || pass "eval prints no validation figures for rlhf"
 
 # The grid readout (small-resnet-grid2, 2 x 2 average pools, 512-d): the export turns the pools
 # into an averaging convolution, and the runtime's int8 rewards follow the trainer's, head-only

@@ -226,6 +226,7 @@ learn::ExperimentResult synthetic_result() {
             row("rlhf", 50, 0.4, 0.08)};
   r.rows[5].validation_loss = 0.7514;  // rapl 25: its seeds' kept-epoch validation figures
   r.rows[5].validation_accuracy = 0.8;
+  r.rows[5].validation_return_accuracy = 0.9;
   for (const char* role : {"preferred", "disliked"}) {
     learn::ReportVideo v;
     v.role = role;
@@ -291,8 +292,11 @@ TEST(ExperimentReport, WritesEveryFileReportMdLinks) {
   // Validation figures where a row has them (RAPL's), absent elsewhere; "-" in the table.
   EXPECT_DOUBLE_EQ(j["rows"][5]["validation_loss"].get<double>(), 0.7514);
   EXPECT_DOUBLE_EQ(j["rows"][5]["validation_accuracy"].get<double>(), 0.8);
+  EXPECT_DOUBLE_EQ(j["rows"][5]["validation_return_accuracy"].get<double>(), 0.9);
   EXPECT_FALSE(j["rows"][6].contains("validation_loss"));
-  EXPECT_NE(md.find("| rapl | 25 | 0.450 +- 0.050 | 0.000 | 0.000 | 0.7514 / 0.800 |"), std::string::npos) << md;
+  EXPECT_DOUBLE_EQ(j["validation_fraction"].get<double>(), 0.2);
+  EXPECT_NE(md.find("1 seeds, each holding back 0.2 of its triplets for validation"), std::string::npos) << md;
+  EXPECT_NE(md.find("| rapl | 25 | 0.450 +- 0.050 | 0.000 | 0.000 | 0.7514 / 0.800 / 0.900 |"), std::string::npos) << md;
   EXPECT_NE(md.find("| rlhf | 25 | 0.200 +- 0.100 | 0.000 | 0.000 | - |"), std::string::npos) << md;
   // The per-category table: preferred before disliked, with the videos per category.
   const auto table = md.find("| method | triplets | preferred (1) | disliked (1) |");

@@ -8,12 +8,15 @@ trap 'rm -rf "$WORK"' EXIT
 source "$(dirname "$0")/../../support/checks.sh"
 source "$1"
 
-# writer MARK --out DIR: writes DIR/report.md holding MARK; `writer fail --out DIR` writes part
-# of a folder, then fails.
+# writer MARK --out DIR: writes DIR/report.md holding MARK, refusing an existing DIR as rapl
+# eval does; `writer fail --out DIR` writes part of a folder, then exits 3; `writer none --out
+# DIR` exits 0 and writes nothing.
 writer() {
-  mkdir -p "$3"
+  [ ! -e "$3" ] || return 2
+  [ "$1" = none ] && return 0
+  mkdir -p "$(dirname "$3")" && mkdir "$3"
   echo "$1" > "$3/report.md"
-  [ "$1" != fail ]
+  [ "$1" != fail ] || return 3
 }
 D=$WORK/runs/avoid-sweep
 expect_ok "first run" into_place "$D" writer one
@@ -21,11 +24,18 @@ expect_ok "first run" into_place "$D" writer one
 expect_ok "second run" into_place "$D" writer two
 [ "$(cat "$D/report.md")" = two ] && pass "second run replaces the first" || fail "second run replaces the first"
 [ ! -e "$D.partial" ] && pass "no partial folder after success" || fail "partial folder left after success"
-into_place "$D" writer fail && fail "a failing run exits 0" || pass "a failing run exits non-zero"
+into_place "$D" writer fail
+[ $? -eq 3 ] && pass "a failing run returns the command's status" || fail "a failing run's status"
 [ "$(cat "$D/report.md")" = two ] && pass "a failing run keeps the last complete folder" \
   || fail "a failing run keeps the last complete folder"
 expect_ok "a run after a failure" into_place "$D" writer three
 [ "$(cat "$D/report.md")" = three ] && pass "a run after a failure replaces the partial one" \
   || fail "a run after a failure replaces the partial one"
+into_place "$D" writer none 2>/dev/null && fail "a run that writes no folder returns 0" || pass "a run that writes no folder returns non-zero"
+[ "$(cat "$D/report.md")" = three ] && pass "a run that writes no folder keeps the last one" \
+  || fail "a run that writes no folder keeps the last one"
+# (Not inside a && / || list, where bash ignores set -e.)
+reached=$(set -e; into_place "$D" writer fail 2>/dev/null; echo reached)
+[ -z "$reached" ] && pass "set -e: a failing run stops the script" || fail "set -e: a failing run did not stop the script"
 
 [ "$failures" -eq 0 ] && echo "all scripts lib checks passed"
