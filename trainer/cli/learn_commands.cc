@@ -312,7 +312,9 @@ void add_learn_commands(CLI::App& app, int* /*status*/) {
   eval->add_option("--loss-epsilon", e->rapl.loss_epsilon, "epsilon of RAPL's training loss (0: --epsilon)")->capture_default_str();
   eval->add_option("--dim", e->rapl.embedding_dim, "RAPL embedding dimension")->capture_default_str();
   eval->add_option("--epochs", e->rapl.epochs, "RAPL epochs")->capture_default_str();
-  eval->add_option("--val", *eval_val, std::string(kValHelp) + ", of each seed's subset, for RAPL, the variant and RLHF")
+  eval->add_option("--val", *eval_val,
+                   "fraction of each seed's triplet subset held back for validation (best-epoch selection) by RAPL, the "
+                   "variant and RLHF, in [0, 1); at least one is held back")
       ->capture_default_str();
   eval->add_option("--rlhf-epochs", e->rlhf.epochs, "RLHF epochs")->capture_default_str();
   eval->add_option("--lr", e->rapl.learning_rate, "RAPL Adam learning rate")->capture_default_str();
