@@ -37,6 +37,11 @@ std::int8_t quantize_value_ref(float real, const AffineParams& p) {
   return static_cast<std::int8_t>(std::clamp(q, static_cast<double>(kInt8Min), static_cast<double>(kInt8Max)));
 }
 
+std::int8_t quantize_weight_ref(float w, float scale) {
+  const double q = std::round(static_cast<double>(w) / static_cast<double>(scale));
+  return static_cast<std::int8_t>(std::clamp(q, static_cast<double>(-kWeightMax), static_cast<double>(kWeightMax)));
+}
+
 void quantize_weights_per_channel_ref(std::span<const float> weights, std::span<std::int8_t> out,
                                       std::span<float> scales) {
   const std::size_t channels = scales.size();
@@ -47,11 +52,7 @@ void quantize_weights_per_channel_ref(std::span<const float> weights, std::span<
     for (float v : w) max_abs = std::max(max_abs, std::abs(v));
     const float scale = max_abs > 0.0f ? max_abs / static_cast<float>(kWeightMax) : 1.0f;
     scales[c] = scale;
-    for (std::size_t i = 0; i < per_channel; ++i) {
-      const double q = std::round(static_cast<double>(w[i]) / static_cast<double>(scale));
-      out[c * per_channel + i] = static_cast<std::int8_t>(
-          std::clamp(q, static_cast<double>(-kWeightMax), static_cast<double>(kWeightMax)));
-    }
+    for (std::size_t i = 0; i < per_channel; ++i) out[c * per_channel + i] = quantize_weight_ref(w[i], scale);
   }
 }
 

@@ -41,6 +41,10 @@ inline float dequantize_value_ref(std::int8_t q, const AffineParams& p) {
   return p.scale * static_cast<float>(static_cast<std::int32_t>(q) - p.zero_point);
 }
 
+/// One weight at a symmetric scale: round(w / scale) (in double, ties away from zero) clamped to
+/// [-127, 127]. @pre scale > 0.
+std::int8_t quantize_weight_ref(float w, float scale);
+
 /// Symmetric per-channel quantization of weights laid out with the output channel first
 /// (weights.size() == scales.size() * per_channel). scale[c] = max|w_c| / 127 (1 for an all-zero
 /// channel), q = round(w / scale[c]) clamped to [-127, 127].

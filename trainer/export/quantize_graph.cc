@@ -28,6 +28,7 @@ struct QuantizedLayer {
 // quantize_weights_per_channel_ref scale) unless another is strictly better. A row with no weight
 // (all zero) gets scale 1 and zeros, as there.
 void clip_row(std::span<const float> w, std::span<const double> mean_squares, std::span<std::int8_t> q, float* scale) {
+  constexpr auto kMax = static_cast<float>(quant::kWeightMax);
   float max_abs = 0.0f;
   for (float v : w) max_abs = std::max(max_abs, std::abs(v));
   if (max_abs == 0.0f) {
@@ -35,22 +36,19 @@ void clip_row(std::span<const float> w, std::span<const double> mean_squares, st
     std::fill(q.begin(), q.end(), std::int8_t{0});
     return;
   }
-  auto quantized = [&](float s, std::size_t i) {
-    return std::clamp(std::round(static_cast<double>(w[i]) / static_cast<double>(s)), -127.0, 127.0);
-  };
   double best_error = INFINITY;
-  float best = max_abs / 127.0f;
+  float best = max_abs / kMax;
   for (int k = 0; k < 50; ++k) {
-    const float s = static_cast<float>(1.0 - 0.02 * k) * max_abs / 127.0f;
+    const float s = static_cast<float>(1.0 - 0.02 * k) * max_abs / kMax;
     double error = 0.0;
     for (std::size_t i = 0; i < w.size(); ++i) {
-      const double d = static_cast<double>(w[i]) - static_cast<double>(s) * quantized(s, i);
+      const double d = static_cast<double>(w[i]) - static_cast<double>(s) * quant::quantize_weight_ref(w[i], s);
       error += mean_squares[i] * d * d;
     }
     if (error < best_error) best_error = error, best = s;
   }
   *scale = best;
-  for (std::size_t i = 0; i < w.size(); ++i) q[i] = static_cast<std::int8_t>(quantized(best, i));
+  for (std::size_t i = 0; i < w.size(); ++i) q[i] = quant::quantize_weight_ref(w[i], best);
 }
 
 QuantizedLayer quantize_layer(const graph::Op& op, float input_scale, const std::vector<double>* input_mean_squares) {
