@@ -15,3 +15,18 @@ into_place() {
   fi
   rm -rf "$dest" && mv "$dest.partial" "$dest"
 }
+
+# write_file DEST COMMAND...: runs COMMAND with its standard output to DEST.tmp, then moves that
+# file to DEST. A command that fails leaves DEST as it was (the partial output is removed), and
+# write_file returns its status (whether or not the caller has `set -e`).
+write_file() {
+  local dest=$1
+  shift
+  local status=0
+  "$@" > "$dest.tmp" || status=$?
+  if [ "$status" -ne 0 ]; then
+    rm -f "$dest.tmp"
+    return "$status"
+  fi
+  mv "$dest.tmp" "$dest"
+}

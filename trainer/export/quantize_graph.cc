@@ -200,12 +200,10 @@ artifact::ReferenceSet quantize_references(const std::vector<std::vector<float>>
         throw std::runtime_error("export: demo " + std::to_string(k) + " frame " + std::to_string(t) +
                                  ": zero embedding (the cosine cost is undefined)");
       }
-      const float scale = amax / 127.0f;
+      // Each frame is one symmetric channel, at the weights' rule.
+      const float scale = amax / static_cast<float>(quant::kWeightMax);
       refs.scales.push_back(scale);
-      for (std::uint32_t i = 0; i < dim; ++i) {
-        const long q = std::lround(row[i] / scale);
-        refs.values.push_back(static_cast<std::int8_t>(std::clamp<long>(q, -127, 127)));
-      }
+      for (std::uint32_t i = 0; i < dim; ++i) refs.values.push_back(quant::quantize_weight_ref(row[i], scale));
     }
   }
   return refs;

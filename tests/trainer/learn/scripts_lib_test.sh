@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# scripts/lib.sh's into_place (how the benchmark scripts write each run's folder): a run that
-# succeeds replaces the folder; one that fails leaves the last complete folder as it was.
+# scripts/lib.sh's into_place and write_file (how the benchmark scripts write each run's folder and
+# their tables): a run that succeeds replaces the folder or file; one that fails leaves the last
+# complete one as it was.
 #   scripts_lib_test.sh <scripts/lib.sh>
 set -uo pipefail
 WORK=$(mktemp -d)
@@ -37,5 +38,19 @@ into_place "$D" writer none 2>/dev/null && fail "a run that writes no folder ret
 # (Not inside a && / || list, where bash ignores set -e.)
 reached=$(set -e; into_place "$D" writer fail 2>/dev/null; echo reached)
 [ -z "$reached" ] && pass "set -e: a failing run stops the script" || fail "set -e: a failing run did not stop the script"
+
+# write_file: a command that succeeds replaces the file; one that fails leaves it as it was.
+F=$WORK/runs/table.md
+expect_ok "write_file" write_file "$F" echo first
+[ "$(cat "$F")" = first ] && pass "write_file writes the file" || fail "write_file writes the file"
+expect_ok "write_file again" write_file "$F" echo second
+[ "$(cat "$F")" = second ] && pass "write_file replaces the file" || fail "write_file replaces the file"
+half() { echo partial; return 4; }
+write_file "$F" half
+[ $? -eq 4 ] && pass "a failing write_file returns the command's status" || fail "a failing write_file's status"
+[ "$(cat "$F")" = second ] && pass "a failing write_file keeps the last file" || fail "a failing write_file keeps the last file"
+[ ! -e "$F.tmp" ] && pass "no temporary file after a failure" || fail "temporary file left after a failure"
+reached=$(set -e; write_file "$F" half; echo reached)
+[ -z "$reached" ] && pass "set -e: a failing write_file stops the script" || fail "set -e: a failing write_file did not stop the script"
 
 [ "$failures" -eq 0 ] && echo "all scripts lib checks passed"
