@@ -21,25 +21,6 @@ struct Video {
   torch::Tensor frames;  // T x 3 x H x W float [0, 1]
 };
 
-// Random shift (pad by replication, crop back), brightness/contrast jitter, pixel noise.
-torch::Tensor augment(const torch::Tensor& images, int shift, torch::Generator& gen) {
-  const long n = images.size(0), h = images.size(2), w = images.size(3);
-  torch::Tensor padded =
-      torch::nn::functional::pad(images, torch::nn::functional::PadFuncOptions({shift, shift, shift, shift})
-                                             .mode(torch::kReplicate));
-  torch::Tensor out = torch::empty_like(images);
-  const torch::Tensor offsets = torch::randint(0, 2 * shift + 1, {n, 2}, gen, torch::kLong);
-  auto acc = offsets.accessor<long, 2>();
-  for (long i = 0; i < n; ++i)
-    out[i] = padded[i].narrow(1, acc[i][0], h).narrow(2, acc[i][1], w);
-  const torch::Tensor brightness = torch::empty({n, 1, 1, 1}).uniform_(-0.15, 0.15, gen);
-  const torch::Tensor contrast = torch::empty({n, 1, 1, 1}).uniform_(0.75, 1.25, gen);
-  const torch::Tensor mean = out.mean({1, 2, 3}, true);
-  out = (out - mean) * contrast + mean + brightness;
-  out = out + 0.02 * torch::randn(out.sizes(), gen);
-  return out.clamp(0.0, 1.0);
-}
-
 // Symmetric InfoNCE over 2B embeddings: row i's positive is row i +- B. Given the B pairs'
 // videos, the frames of a row's own video other than its positive are left out of its negatives.
 torch::Tensor info_nce(const torch::Tensor& z, double temperature,
@@ -200,6 +181,37 @@ double learning_rate_at(double base, int step, int steps, bool cosine) {
   return base * 0.5 * (1.0 + std::cos(M_PI * static_cast<double>(step) / steps));
 }
 
+torch::Tensor augment(const torch::Tensor& images, const Augmentation& a, torch::Generator& gen) {
+  const long n = images.size(0), h = images.size(2), w = images.size(3);
+  const int shift = a.shift_pixels;
+  torch::Tensor padded =
+      torch::nn::functional::pad(images, torch::nn::functional::PadFuncOptions({shift, shift, shift, shift})
+                                             .mode(torch::kReplicate));
+  torch::Tensor out = torch::empty_like(images);
+  const torch::Tensor offsets = torch::randint(0, 2 * shift + 1, {n, 2}, gen, torch::kLong);
+  auto acc = offsets.accessor<long, 2>();
+  for (long i = 0; i < n; ++i)
+    out[i] = padded[i].narrow(1, acc[i][0], h).narrow(2, acc[i][1], w);
+  const torch::Tensor brightness = torch::empty({n, 1, 1, 1}).uniform_(-0.15, 0.15, gen);
+  const torch::Tensor contrast = torch::empty({n, 1, 1, 1}).uniform_(0.75, 1.25, gen);
+  const torch::Tensor mean = out.mean({1, 2, 3}, true);
+  out = (out - mean) * contrast + mean + brightness;
+  out = out + 0.02 * torch::randn(out.sizes(), gen);
+  // The colour terms draw from the generator only when on, so the default stream is the original.
+  if (a.colour_gain > 0) {
+    const torch::Tensor gains =
+        torch::empty({n, out.size(1), 1, 1}).uniform_(1.0 - a.colour_gain, 1.0 + a.colour_gain, gen);
+    out = out * gains;
+  }
+  if (a.grayscale > 0) {
+    const torch::Tensor grey_images = torch::empty({n, 1, 1, 1}).uniform_(0.0, 1.0, gen).lt(a.grayscale);
+    const torch::Tensor luma = torch::tensor({0.299f, 0.587f, 0.114f}).view({1, 3, 1, 1});
+    const torch::Tensor grey = (out * luma).sum(1, true).expand_as(out);
+    out = torch::where(grey_images, grey, out);
+  }
+  return out.clamp(0.0, 1.0);
+}
+
 PretrainResult pretrain(const PretrainOptions& o) {
   if (o.datasets.empty()) throw std::invalid_argument("pretrain: give at least one --data folder");
   if (o.steps < 1 || o.batch < 2) throw std::invalid_argument("pretrain: need steps >= 1, batch >= 2");
@@ -232,6 +244,11 @@ PretrainResult pretrain(const PretrainOptions& o) {
         "pretrain: --order-on-projection moves the temporal-order term; give --order-weight > 0");
   if (o.order_weight > 0 && !(o.order_temperature > 0))
     throw std::invalid_argument("pretrain: the order temperature must be > 0");
+  if (!(o.colour_gain >= 0 && o.colour_gain < 1))
+    throw std::invalid_argument("pretrain: --colour-gain must be >= 0 and < 1 (per-channel gains 1 -+ it)");
+  if (!(o.grayscale >= 0 && o.grayscale <= 1))
+    throw std::invalid_argument("pretrain: --grayscale is a probability, between 0 and 1");
+  if (o.shift_pixels < 0) throw std::invalid_argument("pretrain: --shift must be >= 0");
   if (o.out.empty()) throw std::invalid_argument("pretrain: --out is required");
   if (fs::exists(o.out)) throw std::runtime_error(o.out.string() + ": already exists; nothing was written");
   torch::set_num_threads(o.threads);
@@ -273,6 +290,7 @@ PretrainResult pretrain(const PretrainOptions& o) {
   // The order set's own streams: InfoNCE's draws and augmentations stay those of the run without it.
   Rng order_rng = rng.fork(1);
   auto order_gen = at::make_generator<at::CPUGeneratorImpl>(mix_seed(o.seed, 1));
+  const Augmentation augmentation{o.shift_pixels, o.colour_gain, o.grayscale};
   cli::Progress bar("pretrain", static_cast<std::size_t>(o.steps), "steps");
   for (int step = 0; step < o.steps; ++step) {
     if (o.cosine)
@@ -286,7 +304,7 @@ PretrainResult pretrain(const PretrainOptions& o) {
       second.push_back(videos[p.video].frames[p.positive]);
     }
     torch::Tensor images =
-        augment(torch::cat({torch::stack(first), torch::stack(second)}, 0), o.shift_pixels, gen);
+        augment(torch::cat({torch::stack(first), torch::stack(second)}, 0), augmentation, gen);
     const long paired = images.size(0);
     // The order term's frames: the InfoNCE anchors, or a set of their own after the pairs' images.
     const std::vector<PairIndex>& ordered_pairs = o.order_frames > 0 ? draws.ordered : pairs;
@@ -294,7 +312,7 @@ PretrainResult pretrain(const PretrainOptions& o) {
     if (o.order_frames > 0) {
       std::vector<torch::Tensor> own;
       for (const PairIndex& p : ordered_pairs) own.push_back(videos[p.video].frames[p.anchor]);
-      images = torch::cat({images, augment(torch::stack(own), o.shift_pixels, order_gen)}, 0);
+      images = torch::cat({images, augment(torch::stack(own), augmentation, order_gen)}, 0);
     }
     const torch::Tensor features = backbone->forward(images);
     const torch::Tensor projected = projection->forward(features);

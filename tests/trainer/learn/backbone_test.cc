@@ -221,6 +221,65 @@ TEST(Pretrain, DeterministicPerSeedAndLearns) {
   EXPECT_THROW(pretrain(o), std::runtime_error) << "refuses to overwrite";
 }
 
+// The colour terms come after the original augmentation's draws: on a mid-grey batch (never
+// clamped) an image with them is the image without them, times one gain per channel, or its grey.
+TEST(Pretrain, ColourAugmentationFollowsTheOriginalDraws) {
+  const torch::Tensor images = torch::full({40, 3, 16, 16}, 0.35);
+  const auto run = [&](const Augmentation& a) {
+    auto gen = at::make_generator<at::CPUGeneratorImpl>(3);
+    return augment(images, a, gen);
+  };
+  const torch::Tensor plain = run({4, 0, 0});
+  EXPECT_TRUE(torch::equal(plain, run({4, 0, 0}))) << "deterministic per seed";
+  ASSERT_GT(plain.min().item<double>(), 0.0);
+  ASSERT_LT(plain.max().item<double>(), 1.0 / 1.5) << "the test needs values no gain clamps";
+
+  const torch::Tensor tinted = run({4, 0.5, 0});
+  const torch::Tensor ratio = tinted / plain;  // one gain per image and channel
+  const torch::Tensor gain = ratio.amax({2, 3});
+  EXPECT_LT((ratio.amin({2, 3}) - gain).abs().max().item<double>(), 1e-5) << "one gain over an image's channel";
+  EXPECT_GE(gain.min().item<double>(), 0.5 - 1e-6);
+  EXPECT_LE(gain.max().item<double>(), 1.5 + 1e-6);
+  EXPECT_GT((gain.select(1, 0) - gain.select(1, 2)).abs().max().item<double>(), 0.2) << "channels differ";
+
+  const torch::Tensor grey = run({4, 0, 1});
+  const torch::Tensor luma =
+      0.299 * plain.select(1, 0) + 0.587 * plain.select(1, 1) + 0.114 * plain.select(1, 2);
+  for (int c = 0; c < 3; ++c)
+    EXPECT_LT((grey.select(1, c) - luma).abs().max().item<double>(), 1e-5) << "channel " << c << " is the luma";
+
+  const torch::Tensor some = run({4, 0, 0.5});
+  int greyed = 0;
+  for (long i = 0; i < some.size(0); ++i) {
+    const bool is_grey = torch::equal(some[i][0], some[i][1]) && torch::equal(some[i][1], some[i][2]);
+    EXPECT_TRUE(is_grey || torch::equal(some[i], plain[i])) << "image " << i << " is grey or unchanged";
+    greyed += is_grey;
+  }
+  EXPECT_GT(greyed, 8);
+  EXPECT_LT(greyed, 32);
+}
+
+TEST(Pretrain, RefusesColourAugmentationOutOfRange) {
+  TempDir tmp;
+  PretrainOptions o;
+  o.datasets = {tiny_dataset(tmp)};
+  o.steps = 1;
+  o.batch = 4;
+  o.threads = 1;
+  o.progress = false;
+  o.out = tmp / "x.pt";
+  o.colour_gain = 1.0;
+  EXPECT_THROW(pretrain(o), std::invalid_argument) << "a gain of 0 would blank a channel";
+  o.colour_gain = std::nan("");
+  EXPECT_THROW(pretrain(o), std::invalid_argument);
+  o.colour_gain = 0.3;
+  o.grayscale = 1.5;
+  EXPECT_THROW(pretrain(o), std::invalid_argument);
+  o.grayscale = 0.2;
+  EXPECT_NO_THROW(pretrain(o));
+  EXPECT_TRUE(fs::exists(o.out));
+}
+
 TEST(Pretrain, OneAnchorPerVideoKeepsTheOriginalDraws) {
   const std::vector<long> lengths = {50, 45, 9};
   Rng a(11), b(11);

@@ -38,7 +38,11 @@ expect_fail "the learning rate must be > 0" "--lr must be finite and > 0" \
   "$RAPL" "${P[@]}" --lr -1 --out "$WORK/f.pt"
 expect_fail "a positive pair is at least one frame apart" "--max-offset must be >= 1" \
   "$RAPL" "${P[@]}" --max-offset 0 --out "$WORK/g.pt"
-for f in a b c d e f g; do [ -e "$WORK/$f.pt" ] && fail "$f.pt was written"; done
+expect_fail "a colour gain below 1" "--colour-gain must be >= 0 and < 1" \
+  "$RAPL" "${P[@]}" --colour-gain 1 --out "$WORK/h.pt"
+expect_fail "grayscale is a probability" "--grayscale is a probability" \
+  "$RAPL" "${P[@]}" --grayscale 2 --out "$WORK/i.pt"
+for f in a b c d e f g h i; do [ -e "$WORK/$f.pt" ] && fail "$f.pt was written"; done
 cp "$WORK/plain.pt" "$WORK/keep.pt"
 expect_fail "an existing file is not overwritten" "already exists" \
   "$RAPL" "${P[@]}" --order-weight 1 --order-frames 8 --out "$WORK/plain.pt"
