@@ -185,7 +185,6 @@ artifact::ReferenceSet quantize_references(const std::vector<std::vector<float>>
                                " values, not a positive multiple of " + std::to_string(dim));
     }
     const std::size_t frames = d.size() / dim;
-    refs.lengths.push_back(static_cast<std::uint32_t>(frames));
     for (std::size_t t = 0; t < frames; ++t) {
       const float* row = d.data() + t * dim;
       float amax = 0.0f;
@@ -200,11 +199,14 @@ artifact::ReferenceSet quantize_references(const std::vector<std::vector<float>>
         throw std::runtime_error("export: demo " + std::to_string(k) + " frame " + std::to_string(t) +
                                  ": zero embedding (the cosine cost is undefined)");
       }
-      // Each frame is one symmetric channel, at the weights' rule.
-      const float scale = amax / static_cast<float>(quant::kWeightMax);
-      refs.scales.push_back(scale);
-      for (std::uint32_t i = 0; i < dim; ++i) refs.values.push_back(quant::quantize_weight_ref(row[i], scale));
     }
+    // Each frame is one symmetric channel, by the weights' rule.
+    refs.lengths.push_back(static_cast<std::uint32_t>(frames));
+    const std::size_t values = refs.values.size(), scales = refs.scales.size();
+    refs.values.resize(values + d.size());
+    refs.scales.resize(scales + frames);
+    quant::quantize_weights_per_channel_ref(d, std::span(refs.values).subspan(values),
+                                            std::span(refs.scales).subspan(scales));
   }
   return refs;
 }
