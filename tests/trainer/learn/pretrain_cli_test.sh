@@ -42,7 +42,9 @@ expect_fail "a colour gain below 1" "--colour-gain must be >= 0 and < 1" \
   "$RAPL" "${P[@]}" --colour-gain 1 --out "$WORK/h.pt"
 expect_fail "grayscale is a probability" "--grayscale is a probability" \
   "$RAPL" "${P[@]}" --grayscale 2 --out "$WORK/i.pt"
-for f in a b c d e f g h i; do [ -e "$WORK/$f.pt" ] && fail "$f.pt was written"; done
+expect_fail "the shift is a number of pixels" "--shift must be >= 0" \
+  "$RAPL" "${P[@]}" --shift -1 --out "$WORK/j.pt"
+for f in a b c d e f g h i j; do [ -e "$WORK/$f.pt" ] && fail "$f.pt was written"; done
 cp "$WORK/plain.pt" "$WORK/keep.pt"
 expect_fail "an existing file is not overwritten" "already exists" \
   "$RAPL" "${P[@]}" --order-weight 1 --order-frames 8 --out "$WORK/plain.pt"
