@@ -52,12 +52,12 @@ void add_learn_commands(CLI::App& app, int* /*status*/) {
   pretrain->add_option("--lr", o->learning_rate, "Adam learning rate")->capture_default_str();
   pretrain->add_option("--temperature", o->temperature, "InfoNCE temperature")->capture_default_str();
   pretrain->add_option("--max-offset", o->max_offset, "frames apart a positive pair may be")->capture_default_str();
-  pretrain->add_option("--shift", o->shift_pixels, "max random shift (pixels) of the augmentation")
+  pretrain->add_option("--shift", o->augmentation.shift_pixels, "max random shift (pixels) of the augmentation")
       ->capture_default_str();
-  pretrain->add_option("--colour-gain", o->colour_gain,
+  pretrain->add_option("--colour-gain", o->augmentation.colour_gain,
                        "per-channel colour gains of the augmentation, uniform in [1 - it, 1 + it] (0: off)")
       ->capture_default_str();
-  pretrain->add_option("--grayscale", o->grayscale, "probability that the augmentation turns an image grey (0: off)")
+  pretrain->add_option("--grayscale", o->augmentation.grayscale, "probability that the augmentation turns an image grey (0: off)")
       ->capture_default_str();
   pretrain->add_option("--same-video", o->same_video,
                        "anchors per video in a batch, >= 2*max-offset+1 frames apart (hard negatives)")

@@ -244,11 +244,12 @@ PretrainResult pretrain(const PretrainOptions& o) {
         "pretrain: --order-on-projection moves the temporal-order term; give --order-weight > 0");
   if (o.order_weight > 0 && !(o.order_temperature > 0))
     throw std::invalid_argument("pretrain: the order temperature must be > 0");
-  if (!(o.colour_gain >= 0 && o.colour_gain < 1))
+  const Augmentation& augmentation = o.augmentation;
+  if (!(augmentation.colour_gain >= 0 && augmentation.colour_gain < 1))
     throw std::invalid_argument("pretrain: --colour-gain must be >= 0 and < 1 (per-channel gains 1 -+ it)");
-  if (!(o.grayscale >= 0 && o.grayscale <= 1))
+  if (!(augmentation.grayscale >= 0 && augmentation.grayscale <= 1))
     throw std::invalid_argument("pretrain: --grayscale is a probability, between 0 and 1");
-  if (o.shift_pixels < 0) throw std::invalid_argument("pretrain: --shift must be >= 0");
+  if (augmentation.shift_pixels < 0) throw std::invalid_argument("pretrain: --shift must be >= 0");
   if (o.out.empty()) throw std::invalid_argument("pretrain: --out is required");
   if (fs::exists(o.out)) throw std::runtime_error(o.out.string() + ": already exists; nothing was written");
   torch::set_num_threads(o.threads);
@@ -290,7 +291,6 @@ PretrainResult pretrain(const PretrainOptions& o) {
   // The order set's own streams: InfoNCE's draws and augmentations stay those of the run without it.
   Rng order_rng = rng.fork(1);
   auto order_gen = at::make_generator<at::CPUGeneratorImpl>(mix_seed(o.seed, 1));
-  const Augmentation augmentation{o.shift_pixels, o.colour_gain, o.grayscale};
   cli::Progress bar("pretrain", static_cast<std::size_t>(o.steps), "steps");
   for (int step = 0; step < o.steps; ++step) {
     if (o.cosine)

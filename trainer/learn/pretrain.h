@@ -4,7 +4,7 @@
 /// preference, reward, state or behaviour label. Objective: time-contrastive InfoNCE
 /// (TCN/SimCLR style): two frames of the same video at most `max_offset` steps apart, each
 /// augmented (random shift, brightness/contrast jitter, pixel noise; optionally colour gains and
-/// grey, see PretrainOptions::colour_gain), are a positive pair; every
+/// grey, see Augmentation), are a positive pair; every
 /// other frame of the batch is a negative. A small projection head is trained with the backbone
 /// and discarded. Held-out episodes are never used.
 ///
@@ -28,6 +28,18 @@
 
 namespace rapl::learn {
 
+/// What each image of a positive pair goes through (see augment(), below).
+struct Augmentation {
+  int shift_pixels = 8;  ///< random translation
+  /// Colour terms, beyond the original recipe (0: off, its draws unchanged): each image's
+  /// channels scaled by gains drawn uniformly in [1 - colour_gain, 1 + colour_gain], and each
+  /// image turned to grey (luma 0.299 R + 0.587 G + 0.114 B in all three channels) with
+  /// probability `grayscale`. They ask the features to hold without the hue of what is in view
+  /// (an arm painted another colour is the same arm).
+  double colour_gain = 0;
+  double grayscale = 0;
+};
+
 struct PretrainOptions {
   std::vector<std::filesystem::path> datasets;
   std::string topology = "small-resnet";
@@ -36,14 +48,7 @@ struct PretrainOptions {
   double learning_rate = 1e-3;
   double temperature = 0.1;
   int max_offset = 3;        ///< frames apart a positive pair may be
-  int shift_pixels = 8;      ///< random translation of the augmentation
-  /// Colour terms of the augmentation, beyond the original recipe (0: off, its draws unchanged):
-  /// each image's channels scaled by gains drawn uniformly in [1 - colour_gain, 1 + colour_gain],
-  /// and each image turned to grey (luma 0.299 R + 0.587 G + 0.114 B in all three channels) with
-  /// probability `grayscale`. They ask the features to hold without the hue of what is in view
-  /// (an arm painted another colour is the same arm).
-  double colour_gain = 0;
-  double grayscale = 0;
+  Augmentation augmentation;
   int same_video = 1;        ///< anchors drawn per video (1: every pair from a fresh draw)
   /// How many of the batch's anchors are drawn in those groups; the rest come one per video.
   /// 0: all of them (the original behaviour of same_video).
@@ -132,11 +137,6 @@ torch::Tensor temporal_order_loss(const torch::Tensor& features, const std::vect
 /// The augmentation of one image batch (N x 3 x H x W in [0, 1]), in this order: a random shift
 /// of up to `shift_pixels` (pad by replication, crop back), brightness (-+0.15) and contrast
 /// (x 0.75-1.25) jitter, pixel noise (sigma 0.02), then the colour terms when on; clamped to [0, 1].
-struct Augmentation {
-  int shift_pixels = 8;
-  double colour_gain = 0;
-  double grayscale = 0;
-};
 torch::Tensor augment(const torch::Tensor& images, const Augmentation& augmentation, torch::Generator& gen);
 
 /// Learning rate at `step` of `steps`: `base`, or with `cosine` base * (1 + cos(pi step/steps)) / 2.

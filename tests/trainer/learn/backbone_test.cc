@@ -268,14 +268,14 @@ TEST(Pretrain, RefusesColourAugmentationOutOfRange) {
   o.threads = 1;
   o.progress = false;
   o.out = tmp / "x.pt";
-  o.colour_gain = 1.0;
+  o.augmentation.colour_gain = 1.0;
   EXPECT_THROW(pretrain(o), std::invalid_argument) << "a gain of 0 would blank a channel";
-  o.colour_gain = std::nan("");
+  o.augmentation.colour_gain = std::nan("");
   EXPECT_THROW(pretrain(o), std::invalid_argument);
-  o.colour_gain = 0.3;
-  o.grayscale = 1.5;
+  o.augmentation.colour_gain = 0.3;
+  o.augmentation.grayscale = 1.5;
   EXPECT_THROW(pretrain(o), std::invalid_argument);
-  o.grayscale = 0.2;
+  o.augmentation.grayscale = 0.2;
   EXPECT_NO_THROW(pretrain(o));
   EXPECT_TRUE(fs::exists(o.out));
 }
