@@ -1,6 +1,7 @@
 #include "trainer/learn/experiment.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -294,6 +295,12 @@ ExperimentResult run_experiment(const ExperimentOptions& o) {
   // RAPL and RLHF over the sweep; the figures show the largest count, first seed.
   const int largest = o.triplet_counts.empty() ? 0 : *std::max_element(o.triplet_counts.begin(), o.triplet_counts.end());
   bool figures_done = false;
+  // Progress: a run (one count, one seed) costs about its triplet count, so the ETA weighs runs by it.
+  const auto sweep_start = std::chrono::steady_clock::now();
+  double work_total = 0, work_done = 0;
+  for (int n : o.triplet_counts) work_total += static_cast<double>(n) * o.seeds;
+  int runs_done = 0;
+  const int runs_total = static_cast<int>(o.triplet_counts.size()) * o.seeds;
   for (int n : o.triplet_counts) {
     if (n > static_cast<int>(all_triplets.size()))
       throw std::runtime_error(o.prefs.string() + " has " + std::to_string(all_triplets.size()) +
@@ -336,10 +343,15 @@ ExperimentResult run_experiment(const ExperimentOptions& o) {
         return to_vector(r.reward(x)); };
       rlhf_scores.push_back(score_method("rlhf", rlhf_reward, eval, heldout, gt, heldout_triplets));
       if (figures) add_curves("rlhf", n, rlhf_reward);
+      ++runs_done;
+      work_done += n;
       if (o.progress) {
         std::fprintf(stderr, "eval  %d triplets, seed %d/%d: rapl rho %.3f", n, s + 1, o.seeds, rapl_scores.back().rho_mean);
         if (o.last_stage) std::fprintf(stderr, ", rapl-last-stage rho %.3f", last_stage_scores.back().rho_mean);
-        std::fprintf(stderr, ", rlhf rho %.3f\n", rlhf_scores.back().rho_mean);
+        const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - sweep_start).count();
+        const double eta = work_done > 0 ? elapsed * (work_total - work_done) / work_done : 0.0;
+        std::fprintf(stderr, ", rlhf rho %.3f  (run %d/%d, %.0fs, %.1f s/run, ETA %.0fs)\n", rlhf_scores.back().rho_mean,
+                     runs_done, runs_total, elapsed, elapsed / runs_done, eta);
       }
     }
     result.rows.push_back(with_validation(summarise("rapl", n, rapl_scores), rapl_histories));

@@ -181,6 +181,8 @@ out=$("$RAPL" eval --data "$D" --demos "$E" --prefs "$WORK/p.jsonl" --backbone "
   || fail "eval with the last-stage variant: $out"
 [[ "$out" =~ "seed 1/1: rapl rho "[-0-9.]+", rapl-last-stage rho "[-0-9.]+", rlhf rho " ]] \
   && pass "the progress line shows the last-stage variant's rho" || fail "progress line: $out"
+[[ "$out" =~ "rlhf rho "[-0-9.]+"  (run 1/1, "[0-9]+"s, "[0-9.]+" s/run, ETA 0s)" ]] \
+  && pass "the progress line shows the run count, the time per run and the ETA" || fail "progress line, rate and ETA: $out"
 python3 - "$WORK/report/report.json" <<'PY' && pass "report rows: rapl and rapl-last-stage at 10 triplets, each method's schedule" || fail "report rows or schedule"
 import json, sys
 j = json.load(open(sys.argv[1]))
