@@ -1,14 +1,15 @@
 #include "trainer/learn/experiment.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <optional>
 #include <nlohmann/json.hpp>
 
 #include "shared/random/rng.h"
 #include "shared/stats/summary.h"
+#include "trainer/cli/progress.h"
 #include "trainer/data/dataset.h"
 #include "trainer/io/atomic_file.h"
 #include "trainer/report/plot.h"
@@ -295,10 +296,12 @@ ExperimentResult run_experiment(const ExperimentOptions& o) {
   // RAPL and RLHF over the sweep; the figures show the largest count, first seed.
   const int largest = o.triplet_counts.empty() ? 0 : *std::max_element(o.triplet_counts.begin(), o.triplet_counts.end());
   bool figures_done = false;
-  // Progress: a run (one count, one seed) costs about its triplet count, so the ETA weighs runs by it.
-  const auto sweep_start = std::chrono::steady_clock::now();
-  double work_total = 0, work_done = 0;
-  for (int n : o.triplet_counts) work_total += static_cast<double>(n) * o.seeds;
+  // Progress counts triplets, not runs: a run (one count, one seed) costs about its triplet
+  // count, so the ETA weighs the runs left by theirs.
+  std::size_t work_total = 0, work_done = 0;
+  for (int n : o.triplet_counts) work_total += static_cast<std::size_t>(n) * static_cast<std::size_t>(o.seeds);
+  std::optional<cli::Progress> bar;
+  if (o.progress) bar.emplace("eval", work_total, "triplets");
   int runs_done = 0;
   const int runs_total = static_cast<int>(o.triplet_counts.size()) * o.seeds;
   for (int n : o.triplet_counts) {
@@ -344,14 +347,18 @@ ExperimentResult run_experiment(const ExperimentOptions& o) {
       rlhf_scores.push_back(score_method("rlhf", rlhf_reward, eval, heldout, gt, heldout_triplets));
       if (figures) add_curves("rlhf", n, rlhf_reward);
       ++runs_done;
-      work_done += n;
-      if (o.progress) {
-        std::fprintf(stderr, "eval  %d triplets, seed %d/%d: rapl rho %.3f", n, s + 1, o.seeds, rapl_scores.back().rho_mean);
-        if (o.last_stage) std::fprintf(stderr, ", rapl-last-stage rho %.3f", last_stage_scores.back().rho_mean);
-        const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - sweep_start).count();
-        const double eta = work_done > 0 ? elapsed * (work_total - work_done) / work_done : 0.0;
-        std::fprintf(stderr, ", rlhf rho %.3f  (run %d/%d, %.0fs, %.1f s/run, ETA %.0fs)\n", rlhf_scores.back().rho_mean,
-                     runs_done, runs_total, elapsed, elapsed / runs_done, eta);
+      work_done += static_cast<std::size_t>(n);
+      if (bar) {
+        const auto rho = [](const char* method, const MethodScore& m) {
+          char b[64];
+          std::snprintf(b, sizeof b, "%s rho %.3f", method, m.rho_mean);
+          return std::string(b);
+        };
+        std::string line = "eval  " + std::to_string(n) + " triplets, seed " + std::to_string(s + 1) + "/" +
+                           std::to_string(o.seeds) + ", run " + std::to_string(runs_done) + "/" +
+                           std::to_string(runs_total) + ": " + rho("rapl", rapl_scores.back());
+        if (o.last_stage) line += ", " + rho("rapl-last-stage", last_stage_scores.back());
+        bar->report(work_done, line + ", " + rho("rlhf", rlhf_scores.back()));
       }
     }
     result.rows.push_back(with_validation(summarise("rapl", n, rapl_scores), rapl_histories));
@@ -359,6 +366,7 @@ ExperimentResult run_experiment(const ExperimentOptions& o) {
       result.rows.push_back(with_validation(summarise("rapl-last-stage", n, last_stage_scores), last_stage_histories));
     result.rows.push_back(summarise("rlhf", n, rlhf_scores));
   }
+  if (bar) bar->finish();
   for (auto& v : result.videos)  // the ceiling last, after the methods
     std::stable_partition(v.plans.begin(), v.plans.end(), [](const CouplingPlan& p) {
       return p.representation.rfind("ceiling:", 0) != 0; });

@@ -175,14 +175,17 @@ cos=$(grep -o 'int8 vs float mean [0-9.]*' <<<"$out" | awk '{print $5}')
 rho=$(grep -o 'trainer reward mean [0-9.]*' <<<"$out" | awk '{print $4}')
 awk -v c="${cos:-0}" 'BEGIN { exit !(c > 0.95) }' && pass "last stage: embedding cosine $cos > 0.95" || fail "last stage: embedding cosine '$cos'"
 awk -v r="${rho:-0}" 'BEGIN { exit !(r > 0.9) }' && pass "last stage: reward Spearman $rho > 0.9" || fail "last stage: reward Spearman '$rho'"
-# rapl eval scores the variant beside RAPL (same triplets and seeds) and plots it.
-out=$("$RAPL" eval --data "$D" --demos "$E" --prefs "$WORK/p.jsonl" --backbone "$BACKBONE" --triplets 10 --seeds 1 \
+# rapl eval scores the variant beside RAPL (same triplets and seeds) and plots it. Its per-run
+# lines are progress, silenced by RAPL_QUIET like the bars, so this run unsets it.
+out=$(env -u RAPL_QUIET "$RAPL" eval --data "$D" --demos "$E" --prefs "$WORK/p.jsonl" --backbone "$BACKBONE" --triplets 10 --seeds 1 \
   --epochs 2 --rlhf-epochs 2 --last-stage --out "$WORK/report" 2>&1) && pass "eval with the last-stage variant" \
   || fail "eval with the last-stage variant: $out"
-[[ "$out" =~ "seed 1/1: rapl rho "[-0-9.]+", rapl-last-stage rho "[-0-9.]+", rlhf rho " ]] \
+[[ "$out" =~ "seed 1/1, run 1/1: rapl rho "[-0-9.]+", rapl-last-stage rho "[-0-9.]+", rlhf rho " ]] \
   && pass "the progress line shows the last-stage variant's rho" || fail "progress line: $out"
-[[ "$out" =~ "rlhf rho "[-0-9.]+"  (run 1/1, "[0-9]+"s, "[0-9.]+" s/run, ETA 0s)" ]] \
-  && pass "the progress line shows the run count, the time per run and the ETA" || fail "progress line, rate and ETA: $out"
+[[ "$out" =~ "rlhf rho "[-0-9.]+"  (10/10 triplets, "[0-9]+"s, "[0-9.]+"/s, ETA 0s)" ]] \
+  && pass "the progress line shows the triplets done, the rate and the ETA" || fail "progress line, rate and ETA: $out"
+[[ "$out" =~ "eval  10 triplets in "[0-9.]+"s (" ]] && pass "eval ends its progress with the total time" \
+  || fail "eval's final progress line: $out"
 python3 - "$WORK/report/report.json" <<'PY' && pass "report rows: rapl and rapl-last-stage at 10 triplets, each method's schedule" || fail "report rows or schedule"
 import json, sys
 j = json.load(open(sys.argv[1]))
