@@ -14,6 +14,7 @@
 #include "trainer/learn/features.h"
 #include "trainer/learn/pretrain.h"
 #include "trainer/learn/rapl_model.h"
+#include "trainer/learn/runs_report.h"
 #include "trainer/prefs/preferences.h"
 #include "trainer/report/plot.h"
 
@@ -367,6 +368,27 @@ void add_learn_commands(CLI::App& app, int* /*status*/) {
       std::printf("\n");
     }
     std::printf("wrote %s/report.md\n", report_dir->c_str());
+  });
+
+  auto runs = std::make_shared<std::vector<fs::path>>();
+  auto runs_out = std::make_shared<fs::path>();
+  CLI::App* report = app.add_subcommand(
+      "report", "one report of several rapl eval runs: a summary table and figure of every method's rho per run, "
+                "then each run's table and data-efficiency curve (reads their report.json; re-runs nothing)");
+  report->add_option("runs", *runs, "rapl eval --out folders, or their report.json")->required();
+  report->add_option("--out", *runs_out, "report folder to write (must not exist)")->required();
+  report->callback([runs, runs_out] {
+    std::vector<learn::RunReport> read;
+    for (const auto& run : *runs) read.push_back(learn::read_run_report(run));
+    learn::write_runs_report(read, *runs_out);
+    for (const auto& run : read) {
+      std::printf("%-24s", run.name.c_str());
+      const auto largest = learn::largest_rows(run);
+      for (const char* m : {"rapl", "rapl-last-stage", "rlhf", "pretrained-ot"})
+        if (largest.count(m)) std::printf("  %s %.3f", m, largest.at(m)->rho_mean);
+      std::printf("\n");
+    }
+    std::printf("wrote %s/report.md\n", runs_out->c_str());
   });
 }
 

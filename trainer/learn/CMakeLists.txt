@@ -1,5 +1,6 @@
 # Reward learning on libtorch (Debian's libtorch-dev). Torch headers stay inside this folder.
-add_library(rapl_trainer_learn backbone.cc features.cc standardise.cc pretrain.cc ot_torch.cc rapl_model.cc rlhf.cc tcc.cc evaluate.cc experiment.cc)
+add_library(rapl_trainer_learn backbone.cc features.cc standardise.cc pretrain.cc ot_torch.cc rapl_model.cc rlhf.cc tcc.cc evaluate.cc experiment.cc
+            report_figures.cc runs_report.cc)
 target_link_libraries(rapl_trainer_learn
   PUBLIC ${TORCH_LIBRARIES} ${OpenCV_LIBS} rapl_trainer_data rapl_trainer_prefs
   PRIVATE rapl_trainer_io rapl_trainer_cli_support rapl_trainer_report rapl_shared

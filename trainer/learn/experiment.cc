@@ -12,6 +12,7 @@
 #include "trainer/cli/progress.h"
 #include "trainer/data/dataset.h"
 #include "trainer/io/atomic_file.h"
+#include "trainer/learn/report_figures.h"
 #include "trainer/report/plot.h"
 
 namespace rapl::learn {
@@ -111,23 +112,6 @@ std::string short_number(double v) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.3g", v);
   return buf;
-}
-
-// One colour per method in every figure (Paul Tol's bright scheme; GT black, ceilings grey).
-std::string method_color(const std::string& method) {
-  if (method == "gt") return "black";
-  if (method == "pretrained-ot") return "#4477aa";
-  if (method == "tcc") return "#66ccee";
-  if (method == "rapl") return "#ee6677";
-  if (method == "rlhf") return "#228833";
-  if (method == "rapl-last-stage") return "#aa3377";
-  if (method == "ceiling:oracle-embedding-ot") return "#999999";
-  if (method == "ceiling:linear-probe") return "#555555";
-  return "#aa3377";
-}
-
-std::string method_label(const std::string& method, int triplets) {
-  return triplets ? method + " (" + std::to_string(triplets) + ")" : method;
 }
 
 }  // namespace
@@ -408,22 +392,9 @@ void write_experiment_report(const ExperimentResult& r, const ExperimentOptions&
   }
   j["rows"] = nlohmann::ordered_json::array();
   for (const auto& row : r.rows) {
-    nlohmann::ordered_json x;
-    x["method"] = row.method;
-    x["triplets"] = row.triplets;
-    x["rho_mean"] = row.rho_mean;
-    x["rho_std"] = row.rho_std;
-    x["kendall_tau"] = row.tau_mean;
-    x["triplet_accuracy"] = row.accuracy_mean;
-    if (std::isfinite(row.validation_loss)) {
-      x["validation_loss"] = row.validation_loss;
-      x["validation_accuracy"] = row.validation_accuracy;
-      if (std::isfinite(row.validation_return_accuracy)) x["validation_return_accuracy"] = row.validation_return_accuracy;
-    }
+    nlohmann::ordered_json x = row_json(row);
     x["videos"] = row.per_seed.empty() ? 0 : row.per_seed.front().videos;
     x["skipped_constant_gt"] = row.per_seed.empty() ? 0 : row.per_seed.front().skipped;
-    x["rho_by_category"] = nlohmann::ordered_json::object();
-    for (const auto& [category, rho] : row.rho_by_category) x["rho_by_category"][category] = rho;
     j["rows"].push_back(x);
   }
   j["figure_videos"] = nlohmann::ordered_json::array();
@@ -447,26 +418,8 @@ void write_experiment_report(const ExperimentResult& r, const ExperimentOptions&
   struct Figure { std::string file, alt, caption; };
   std::vector<Figure> figures;
   {
-    std::vector<report::Series> series;
-    for (const char* method : {"rapl", "rapl-last-stage", "rlhf"}) {
-      report::Series s{method, {}, {}, {}, method_color(method)};
-      for (const auto& row : r.rows)
-        if (row.method == method) {
-          s.x.push_back(row.triplets);
-          s.y.push_back(row.rho_mean);
-          s.err.push_back(row.rho_std);
-        }
-      if (!s.x.empty()) series.push_back(s);
-    }
+    const std::vector<report::Series> series = data_efficiency_series(r.rows);
     if (!series.empty()) {
-      std::vector<double> counts = series.front().x;
-      for (const auto& row : r.rows) {
-        if (row.triplets != 0) continue;
-        report::Series s{row.method, counts, std::vector<double>(counts.size(), row.rho_mean), {}, method_color(row.method)};
-        s.line_width = 1.5;
-        s.dashed = row.method.rfind("ceiling:", 0) == 0;
-        series.push_back(s);
-      }
       report::line_plot(tmp / "data-efficiency.png", {"Spearman rho vs number of triplets", "triplets", "mean per-video Spearman rho", 900, 500}, series);
       figures.push_back({"data-efficiency.png", "data efficiency",
                          "Mean per-video Spearman rho of RAPL and RLHF against the number of training triplets "
@@ -569,20 +522,8 @@ void write_experiment_report(const ExperimentResult& r, const ExperimentOptions&
   schedule("RAPL", head);
   if (o.last_stage) schedule("rapl-last-stage", stage);
   md << ".\n\n"
-     << "| method | triplets | Spearman rho (mean +- std over seeds) | Kendall tau (returns) | held-out triplet accuracy "
-        "| validation loss / triplet accuracy / return accuracy (RAPL, kept epoch) |\n"
-     << "| --- | --- | --- | --- | --- | --- |\n";
+     << methods_table_md(r.rows);
   char line[320];
-  for (const auto& row : r.rows) {
-    char validation[64] = "-";
-    if (std::isfinite(row.validation_loss))
-      std::snprintf(validation, sizeof validation, "%.4f / %.3f / %.3f", row.validation_loss, row.validation_accuracy,
-                    row.validation_return_accuracy);
-    std::snprintf(line, sizeof line, "| %s | %s | %.3f +- %.3f | %.3f | %.3f | %s |\n", row.method.c_str(),
-                  row.triplets ? std::to_string(row.triplets).c_str() : "-", row.rho_mean, row.rho_std,
-                  row.tau_mean, row.accuracy_mean, validation);
-    md << line;
-  }
   // Per category of the held-out videos, in a fixed order (then any other category); the header
   // counts the videos with a rho (videos whose GT is constant have none).
   std::vector<std::string> categories;

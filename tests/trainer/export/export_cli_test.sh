@@ -193,6 +193,20 @@ rows = {(r["method"], r["triplets"]) for r in j["rows"]}
 schedule = (j["rapl_frame_stride"], j["rapl_patience"], j["rapl_last_stage_frame_stride"], j["rapl_last_stage_patience"])
 sys.exit(0 if {("rapl", 10), ("rapl-last-stage", 10), ("rlhf", 10)} <= rows and schedule == (1, 0, 3, 10) else 1)
 PY
+# rapl report puts eval runs side by side from their report.json (docs/reward-learning.md, "rapl report").
+# ($out stays the eval's output for the checks after this block.)
+rep=$("$RAPL" report "$WORK/report" --out "$WORK/combined" 2>&1) && pass "report of an eval run" || fail "report: $rep"
+[[ "$rep" =~ "report "+"rapl "[-0-9.]+"  rapl-last-stage "[-0-9.]+"  rlhf "[-0-9.]+ ]] \
+  && pass "report prints each run's rho per method" || fail "report's summary lines: $rep"
+grep -Eq '^\| report \| `[^`]+` \| `[^`]+` \| [0-9]+ \| 1 \| -?[0-9.]+ \+- [0-9.]+ \(10\) \|' "$WORK/combined/report.md" \
+  && [ -s "$WORK/combined/rho-by-run.png" ] && [ -s "$WORK/combined/report.json" ] \
+  && pass "report writes the summary table, the figure and report.json" || fail "report's files: $(cat "$WORK/combined/report.md")"
+expect_fail "report into an existing folder" "combined: already exists; nothing was written" \
+  "$RAPL" report "$WORK/report" --out "$WORK/combined"
+expect_fail "report of a folder without report.json" "report.json: cannot open" "$RAPL" report "$D" --out "$WORK/no-combined"
+expect_fail "report of the same run twice" "two runs are named report" \
+  "$RAPL" report "$WORK/report" "$WORK/report/report.json" --out "$WORK/no-combined"
+[ ! -e "$WORK/no-combined" ] && pass "refused reports wrote nothing" || fail "a refused report wrote $WORK/no-combined"
 # Each RAPL row carries its kept epoch's validation loss and accuracies (2 of the 10 triplets
 # held back: accuracies 0, 0.5 or 1); the other rows have none.
 python3 - "$WORK/report/report.json" <<'PY' && pass "report rows: RAPL's validation figures" || fail "validation figures in report.json"

@@ -13,6 +13,7 @@
 
 #include "tests/support/temp_dir.h"
 #include "trainer/learn/experiment.h"
+#include "trainer/learn/runs_report.h"
 #include "trainer/report/plot.h"
 
 namespace rapl {
@@ -327,6 +328,133 @@ TEST(ExperimentReport, WithoutFigureVideosLinksOnlyTheSummaryPlots) {
   const std::string paper_md = read_report_md(paper);
   EXPECT_NE(paper_md.find("RAPL on the paper's loss alone"), std::string::npos);
   EXPECT_EQ(paper_md.find("demo-anchored term weighted"), std::string::npos);
+}
+
+
+// rapl report: what it reads back from eval's report.json, what it writes, and bad input.
+TEST(RunsReport, ReadsBackWhatEvalWrote) {
+  TempDir dir;
+  const learn::ExperimentResult r = synthetic_result();
+  learn::ExperimentOptions o;
+  o.seeds = 1;
+  learn::write_experiment_report(r, o, dir / "a-run");
+  const learn::RunReport run = learn::read_run_report(dir / "a-run");
+  EXPECT_EQ(run.name, "a-run");
+  EXPECT_EQ(run.source, dir / "a-run" / "report.json");
+  EXPECT_EQ(run.train_set, "train-set");
+  EXPECT_EQ(run.eval_set, "eval-set");
+  EXPECT_EQ(run.heldout_videos, 2);
+  EXPECT_EQ(run.seeds, 1);
+  ASSERT_EQ(run.rows.size(), r.rows.size());
+  for (std::size_t i = 0; i < r.rows.size(); ++i) {
+    EXPECT_EQ(run.rows[i].method, r.rows[i].method) << i;
+    EXPECT_EQ(run.rows[i].triplets, r.rows[i].triplets) << i;
+    EXPECT_DOUBLE_EQ(run.rows[i].rho_mean, r.rows[i].rho_mean) << i;
+    EXPECT_DOUBLE_EQ(run.rows[i].rho_std, r.rows[i].rho_std) << i;
+    EXPECT_EQ(run.rows[i].rho_by_category, r.rows[i].rho_by_category) << i;
+    EXPECT_EQ(std::isfinite(run.rows[i].validation_loss), std::isfinite(r.rows[i].validation_loss)) << i;
+  }
+  EXPECT_DOUBLE_EQ(run.rows[5].validation_loss, 0.7514);
+  EXPECT_DOUBLE_EQ(run.rows[5].validation_return_accuracy, 0.9);
+  // The file itself names the same run.
+  EXPECT_EQ(learn::read_run_report(dir / "a-run" / "report.json").name, "a-run");
+  const auto largest = learn::largest_rows(run);
+  EXPECT_EQ(largest.at("rapl")->triplets, 50);
+  EXPECT_EQ(largest.at("tcc")->triplets, 0);
+}
+
+TEST(RunsReport, SummaryTablePerRunTablesAndFigures) {
+  TempDir dir;
+  learn::ExperimentOptions o;
+  o.seeds = 1;
+  learn::ExperimentResult a = synthetic_result(), b = synthetic_result();
+  b.rows.resize(5);  // no RAPL or RLHF: one flat row per method, no data-efficiency curve
+  b.rows[1].rho_mean = 0.125;
+  learn::write_experiment_report(a, o, dir / "a-run");
+  learn::write_experiment_report(b, o, dir / "b run");
+  const fs::path out = dir / "combined";
+  learn::write_runs_report({learn::read_run_report(dir / "a-run"), learn::read_run_report(dir / "b run")}, out);
+  const std::string md = read_report_md(out);
+  EXPECT_NE(md.find("| run | trained on | scored on | held-out videos | seeds | rapl | rlhf | pretrained-ot | tcc |"),
+            std::string::npos) << md;
+  EXPECT_NE(md.find("| a-run | `train-set` | `eval-set` | 2 | 1 | 0.500 +- 0.040 (50) | 0.400 +- 0.080 (50) | 0.500 | 0.200 |"),
+            std::string::npos) << md;
+  EXPECT_NE(md.find("| b run | `train-set` | `eval-set` | 2 | 1 | - | - | 0.125 | 0.200 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("## a-run"), std::string::npos);
+  EXPECT_NE(md.find("| rapl | 25 | 0.450 +- 0.050 | 0.000 | 0.000 | 0.7514 / 0.800 / 0.900 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("(data-efficiency-a-run.png)"), std::string::npos) << md;
+  EXPECT_EQ(md.find("data-efficiency-b_run.png"), std::string::npos) << md;
+  expect_png(out / "data-efficiency-a-run.png", 900, 500);
+  ASSERT_TRUE(fs::exists(out / "rho-by-run.png"));
+  const cv::Mat bars = cv::imread((out / "rho-by-run.png").string(), cv::IMREAD_COLOR);
+  EXPECT_EQ(bars.rows, 620);
+  EXPECT_GE(bars.cols, 900);
+  std::ifstream js(out / "report.json");
+  const auto j = nlohmann::json::parse(js);
+  ASSERT_EQ(j["runs"].size(), 2u);
+  EXPECT_EQ(j["runs"][1]["name"], "b run");
+  EXPECT_EQ(j["runs"][0]["rows"].size(), a.rows.size());
+  EXPECT_DOUBLE_EQ(j["runs"][0]["rows"][5]["validation_loss"].get<double>(), 0.7514);
+
+  // The same run twice, and an existing folder, are refused; nothing is written or changed.
+  EXPECT_THROW(learn::write_runs_report({learn::read_run_report(dir / "a-run"), learn::read_run_report(dir / "a-run")},
+                                        dir / "twice"), std::invalid_argument);
+  EXPECT_FALSE(fs::exists(dir / "twice"));
+  EXPECT_THROW(learn::write_runs_report({}, dir / "none"), std::invalid_argument);
+  const auto before = fs::last_write_time(out / "report.md");
+  EXPECT_THROW(learn::write_runs_report({learn::read_run_report(dir / "b run")}, out), std::runtime_error);
+  EXPECT_EQ(fs::last_write_time(out / "report.md"), before);
+  expect_no_temporaries(dir.path());
+}
+
+// The message of what read_run_report throws for `text` as a run's report.json.
+std::string read_error(const fs::path& dir, const std::string& text) {
+  fs::create_directories(dir);
+  std::ofstream(dir / "report.json") << text;
+  try {
+    learn::read_run_report(dir);
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+TEST(RunsReport, BadReportsNameTheFileAndWhatIsWrong) {
+  TempDir dir;
+  const std::string head = R"({"train_set": "t", "eval_set": "e", "heldout_videos": 2, "seeds": 1, "rows": )";
+  const std::string row = R"({"method": "rapl", "triplets": 25, "rho_mean": 0.5, "rho_std": 0.1, "kendall_tau": 0.2, "triplet_accuracy": 0.7})";
+  EXPECT_EQ(read_error(dir / "ok", head + "[" + row + "]}"), "no error");
+  const auto error = [](const fs::path& run) -> std::string {
+    try {
+      learn::read_run_report(run);
+    } catch (const std::runtime_error& e) {
+      return e.what();
+    }
+    return "no error";
+  };
+  EXPECT_EQ(error(dir / "missing"), (dir / "missing").string() + ": does not exist");
+  fs::create_directories(dir / "empty");
+  EXPECT_NE(error(dir / "empty").find((dir / "empty" / "report.json").string() + ": cannot open"), std::string::npos)
+      << error(dir / "empty");
+  const std::string truncated = read_error(dir / "truncated", head + "[" + row);
+  EXPECT_NE(truncated.find((dir / "truncated" / "report.json").string() + ": not JSON"), std::string::npos) << truncated;
+  EXPECT_NE(truncated.find("line 1"), std::string::npos) << truncated;
+  std::string no_std = row;
+  no_std.replace(no_std.find(R"("rho_std": 0.1, )"), 16, "");
+  EXPECT_NE(read_error(dir / "no-std", head + "[" + row + ", " + no_std + "]}").find("report.json: rows[1] has no \"rho_std\""),
+            std::string::npos);
+  std::string text_rho = row;
+  text_rho.replace(text_rho.find("0.5"), 3, "\"high\"");
+  EXPECT_NE(read_error(dir / "text-rho", head + "[" + text_rho + "]}").find("rows[0] \"rho_mean\" is not a number"),
+            std::string::npos);
+  EXPECT_NE(read_error(dir / "no-rows", head + "[]}").find("\"rows\" is not a list of rows"), std::string::npos);
+  EXPECT_NE(read_error(dir / "no-seeds", R"({"train_set": "t", "eval_set": "e", "heldout_videos": 2, "rows": []})")
+                .find("report.json: has no \"seeds\""), std::string::npos);
+  // A NaN written by eval is a JSON null: it reads back as NaN.
+  std::string null_tau = row;
+  null_tau.replace(null_tau.find("0.2"), 3, "null");
+  EXPECT_EQ(read_error(dir / "null-tau", head + "[" + null_tau + "]}"), "no error");
+  EXPECT_TRUE(std::isnan(learn::read_run_report(dir / "null-tau").rows[0].tau_mean));
 }
 
 }  // namespace

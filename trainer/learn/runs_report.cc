@@ -1,0 +1,232 @@
+#include "trainer/learn/runs_report.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <stdexcept>
+
+#include "trainer/io/atomic_file.h"
+#include "trainer/learn/report_figures.h"
+#include "trainer/report/plot.h"
+
+namespace rapl::learn {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+// The summary's columns and figure's bars, in this order; a method no run has is left out.
+const std::vector<std::string> kMethods = {"rapl",          "rapl-last-stage", "rlhf",
+                                           "pretrained-ot", "tcc",             "ceiling:oracle-embedding-ot",
+                                           "ceiling:linear-probe"};
+// The summary figure's bar labels, one per kMethods entry.
+const std::vector<std::string> kShortNames = {"rapl", "variant", "rlhf", "ot", "tcc", "oracle", "probe"};
+
+[[noreturn]] void bad(const fs::path& file, const std::string& where, const std::string& what) {
+  throw std::runtime_error(file.string() + ": " + where + what);
+}
+
+const json& field(const json& j, const char* key, const fs::path& file, const std::string& where) {
+  if (!j.is_object() || !j.contains(key)) bad(file, where, std::string("has no \"") + key + "\"");
+  return j.at(key);
+}
+
+double number(const json& j, const char* key, const fs::path& file, const std::string& where) {
+  const json& v = field(j, key, file, where);
+  if (v.is_null()) return std::numeric_limits<double>::quiet_NaN();
+  if (!v.is_number()) bad(file, where, std::string("\"") + key + "\" is not a number");
+  return v.get<double>();
+}
+
+int integer(const json& j, const char* key, const fs::path& file, const std::string& where) {
+  const json& v = field(j, key, file, where);
+  if (!v.is_number_integer()) bad(file, where, std::string("\"") + key + "\" is not an integer");
+  return v.get<int>();
+}
+
+std::string text(const json& j, const char* key, const fs::path& file, const std::string& where) {
+  const json& v = field(j, key, file, where);
+  if (!v.is_string()) bad(file, where, std::string("\"") + key + "\" is not a string");
+  return v.get<std::string>();
+}
+
+// A run's name as a file name part: anything but letters, digits, '.', '-' and '_' becomes '_'.
+std::string file_part(const std::string& name) {
+  std::string out = name;
+  for (char& c : out)
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '.' && c != '-' && c != '_') c = '_';
+  return out;
+}
+
+std::string cell(const ExperimentRow* row) {
+  if (!row) return "-";
+  char b[64];
+  if (row->triplets) std::snprintf(b, sizeof b, "%.3f +- %.3f (%d)", row->rho_mean, row->rho_std, row->triplets);
+  else std::snprintf(b, sizeof b, "%.3f", row->rho_mean);
+  return b;
+}
+
+}  // namespace
+
+std::map<std::string, const ExperimentRow*> largest_rows(const RunReport& run) {
+  std::map<std::string, const ExperimentRow*> out;
+  for (const auto& row : run.rows) {
+    const auto it = out.find(row.method);
+    if (it == out.end() || row.triplets > it->second->triplets) out[row.method] = &row;
+  }
+  return out;
+}
+
+RunReport read_run_report(const fs::path& run) {
+  if (!fs::exists(run)) throw std::runtime_error(run.string() + ": does not exist");
+  const fs::path file = fs::is_directory(run) ? run / "report.json" : run;
+  std::ifstream in(file);
+  if (!in) throw std::runtime_error(file.string() + ": cannot open (is it a rapl eval --out folder?)");
+  json j;
+  try {
+    j = json::parse(in);
+  } catch (const json::parse_error& e) {
+    throw std::runtime_error(file.string() + ": not JSON: " + e.what());
+  }
+  RunReport r;
+  r.source = file;
+  r.name = fs::absolute(file).parent_path().filename().string();
+  r.train_set = text(j, "train_set", file, "");
+  r.eval_set = text(j, "eval_set", file, "");
+  if (j.contains("eval_demos")) r.eval_demos = text(j, "eval_demos", file, "");
+  r.heldout_videos = integer(j, "heldout_videos", file, "");
+  r.seeds = integer(j, "seeds", file, "");
+  const json& rows = field(j, "rows", file, "");
+  if (!rows.is_array() || rows.empty()) bad(file, "", "\"rows\" is not a list of rows");
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const std::string where = "rows[" + std::to_string(i) + "] ";
+    const json& x = rows[i];
+    ExperimentRow row;
+    row.method = text(x, "method", file, where);
+    row.triplets = integer(x, "triplets", file, where);
+    row.rho_mean = number(x, "rho_mean", file, where);
+    row.rho_std = number(x, "rho_std", file, where);
+    row.tau_mean = number(x, "kendall_tau", file, where);
+    row.accuracy_mean = number(x, "triplet_accuracy", file, where);
+    if (x.contains("validation_loss")) {
+      row.validation_loss = number(x, "validation_loss", file, where);
+      row.validation_accuracy = number(x, "validation_accuracy", file, where);
+      if (x.contains("validation_return_accuracy"))
+        row.validation_return_accuracy = number(x, "validation_return_accuracy", file, where);
+    }
+    if (x.contains("rho_by_category")) {
+      const json& c = x.at("rho_by_category");
+      if (!c.is_object()) bad(file, where, "\"rho_by_category\" is not an object");
+      for (const auto& [category, v] : c.items()) row.rho_by_category[category] = number(c, category.c_str(), file, where + "rho_by_category ");
+    }
+    r.rows.push_back(std::move(row));
+  }
+  return r;
+}
+
+void write_runs_report(const std::vector<RunReport>& runs, const fs::path& out) {
+  if (runs.empty()) throw std::invalid_argument("rapl report: no run given");
+  std::map<std::string, fs::path> names;
+  for (const auto& run : runs) {
+    const auto [it, fresh] = names.emplace(run.name, run.source);
+    if (!fresh)
+      throw std::invalid_argument("rapl report: two runs are named " + run.name + ": " + it->second.string() + " and " +
+                                  run.source.string());
+  }
+  if (fs::exists(out)) throw std::runtime_error(out.string() + ": already exists; nothing was written");
+  const fs::path tmp = io::temp_sibling(out);
+  io::TempGuard guard(tmp);
+  fs::create_directories(tmp);
+
+  std::vector<std::string> methods, short_names;  // those some run has, in kMethods' order
+  for (std::size_t k = 0; k < kMethods.size(); ++k)
+    if (std::any_of(runs.begin(), runs.end(), [&](const RunReport& run) {
+          return std::any_of(run.rows.begin(), run.rows.end(), [&](const ExperimentRow& row) { return row.method == kMethods[k]; });
+        })) {
+      methods.push_back(kMethods[k]);
+      short_names.push_back(kShortNames[k]);
+    }
+
+  // The summary figure: per run an empty slot labelled with its name, then each method at its
+  // largest count under a short name (the colours are the methods' in every figure).
+  std::vector<report::Bar> bars;
+  for (const auto& run : runs) {
+    bars.push_back({"[" + run.name + "]", std::numeric_limits<double>::quiet_NaN(), 0, ""});
+    const auto largest = largest_rows(run);
+    for (std::size_t k = 0; k < methods.size(); ++k) {
+      const auto it = largest.find(methods[k]);
+      if (it == largest.end()) continue;
+      const ExperimentRow& row = *it->second;
+      bars.push_back({method_label(short_names[k], row.triplets), row.rho_mean,
+                      std::isfinite(row.rho_std) ? row.rho_std : 0.0, method_color(methods[k])});
+    }
+  }
+  const int width = std::max(900, 34 * static_cast<int>(bars.size()) + 200);
+  report::bar_plot(tmp / "rho-by-run.png", {"Spearman rho per run and method (held-out videos)", "", "mean per-video Spearman rho", width, 620}, bars);
+
+  nlohmann::ordered_json j;
+  j["runs"] = nlohmann::ordered_json::array();
+  std::ofstream md(tmp / "report.md");
+  md << "# RAPL evaluation runs\n\n"
+     << runs.size() << " `rapl eval` runs; mean per-video Spearman rho on each run's held-out videos, +- std over its "
+        "seeds. The summary gives each method at its largest triplet count (in brackets); rows `ceiling:*` use "
+        "ground truth and are not methods.\n\n"
+     << "| run | trained on | scored on | held-out videos | seeds |";
+  for (const auto& m : methods) md << " " << m << " |";
+  md << "\n| --- | --- | --- | --- | --- |";
+  for (std::size_t i = 0; i < methods.size(); ++i) md << " --- |";
+  md << "\n";
+  for (const auto& run : runs) {
+    const auto largest = largest_rows(run);
+    md << "| " << run.name << " | `" << run.train_set << "` | `" << run.eval_set << "` | " << run.heldout_videos
+       << " | " << run.seeds << " |";
+    for (const auto& m : methods) {
+      const auto it = largest.find(m);
+      md << " " << cell(it == largest.end() ? nullptr : it->second) << " |";
+    }
+    md << "\n";
+  }
+  md << "\n![rho per run](rho-by-run.png)\n\nEvery run's methods at their largest triplet count "
+        "(error bars: std over seeds; grey: the ceilings).\n";
+
+  for (const auto& run : runs) {
+    md << "\n## " << run.name << "\n\nFrom `" << run.source.string() << "`: trained on `" << run.train_set
+       << "`, scored on " << run.heldout_videos << " held-out videos of `" << run.eval_set << "`";
+    if (!run.eval_demos.empty()) md << " against `" << run.eval_demos << "`";
+    md << ", " << run.seeds << " seeds.\n\n" << methods_table_md(run.rows);
+    std::set<int> counts;
+    for (const auto& row : run.rows)
+      if (row.triplets) counts.insert(row.triplets);
+    if (counts.size() >= 2) {
+      const std::string file = "data-efficiency-" + file_part(run.name) + ".png";
+      report::line_plot(tmp / file, {run.name + ": Spearman rho vs number of triplets", "triplets", "mean per-video Spearman rho", 900, 500},
+                        data_efficiency_series(run.rows));
+      md << "\n![" << run.name << " data efficiency](" << file << ")\n";
+    }
+    nlohmann::ordered_json x;
+    x["name"] = run.name;
+    x["source"] = run.source.string();
+    x["train_set"] = run.train_set;
+    x["eval_set"] = run.eval_set;
+    if (!run.eval_demos.empty()) x["eval_demos"] = run.eval_demos;
+    x["heldout_videos"] = run.heldout_videos;
+    x["seeds"] = run.seeds;
+    x["rows"] = nlohmann::ordered_json::array();
+    for (const auto& row : run.rows) x["rows"].push_back(row_json(row));
+    j["runs"].push_back(x);
+  }
+  md.close();
+  if (!md) throw std::runtime_error(out.string() + ": cannot write report.md");
+  std::ofstream(tmp / "report.json") << j.dump(2) << "\n";
+  std::error_code ec;
+  fs::rename(tmp, out, ec);
+  if (ec) throw std::runtime_error(out.string() + ": cannot rename into place: " + ec.message());
+  guard.release();
+}
+
+}  // namespace rapl::learn
