@@ -32,6 +32,11 @@ expect_fail "the default loss without demos" "demo-anchored term \(--demo-weight
 expect_fail "demo weight without demos" "--demo-weight 2.5\) needs --demos" \
   "$RAPL" train rapl -q --data "$D" --prefs "$WORK/p.jsonl" --backbone "$BACKBONE" --demo-weight 2.5 --out "$WORK/no.pt"
 [ ! -e "$WORK/no.pt" ] && pass "refused training wrote no model" || fail "refused training wrote $WORK/no.pt"
+cp "$M" "$WORK/model-before.pt"
+expect_fail "train onto an existing model" "$(basename "$M"): already exists; nothing was written" \
+  "$RAPL" train rapl -q --data "$D" --prefs "$WORK/p.jsonl" --backbone "$BACKBONE" --demos "$E" --epochs 1 --out "$M"
+cmp -s "$M" "$WORK/model-before.pt" && pass "a refused training left the existing model as it was" \
+  || fail "a refused training changed $M"
 expect_fail "zero threads" "--threads: Value 0 not in range 1 to 256" \
   "$RAPL" train rapl -q --data "$D" --prefs "$WORK/p.jsonl" --backbone "$BACKBONE" --demos "$E" --threads 0 --out "$WORK/no.pt"
 expect_fail "negative time-contrastive weight" "time-contrastive weight must be finite and >= 0" \
@@ -114,6 +119,17 @@ expect_fail "train on 112x112 videos against 96x96 demos" "experts-96: its video
 expect_fail "eval against 96x96 demos" "experts-96: its videos are 96x96 but .*avoid's are 112x112" \
   "$RAPL" eval -q --data "$D" --demos "$E" --eval-demos "$E96" --prefs "$WORK/p.jsonl" --backbone "$BACKBONE" \
   --triplets 10 --seeds 1 --out "$WORK/no-report"
+# Held-out videos are never trained on: eval refuses preferences that show one.
+heldout_id=$(python3 -c 'import json,sys; print([e["id"] for e in json.load(open(sys.argv[1]))["episodes"] if e["split"] == "heldout"][0])' "$D/manifest.json")
+python3 - "$WORK/p.jsonl" "$heldout_id" > "$WORK/p-heldout.jsonl" <<'PY'
+import json, sys
+lines = open(sys.argv[1]).read().splitlines()
+t = json.loads(lines[0]); t["anchor"] = sys.argv[2]
+print("\n".join([json.dumps(t)] + lines[1:]))
+PY
+expect_fail "eval with a triplet that shows a held-out episode" "p-heldout.jsonl: triplet shows held-out episode $heldout_id; held-out videos must never be used for training" \
+  "$RAPL" eval -q --data "$D" --demos "$E" --prefs "$WORK/p-heldout.jsonl" --backbone "$BACKBONE" --triplets 10 --seeds 1 \
+  --epochs 1 --rlhf-epochs 1 --out "$WORK/no-report"
 expect_fail "eval with a negative validation fraction" "validation fraction must be in \[0, 1\), not -0.2" \
   "$RAPL" eval -q --data "$D" --demos "$E" --prefs "$WORK/p.jsonl" --backbone "$BACKBONE" --val -0.2 \
   --triplets 10 --seeds 1 --out "$WORK/no-report"

@@ -3,6 +3,8 @@
 // figures' videos, and a report folder whose report.md links only files that exist.
 #include <gtest/gtest.h>
 
+#include <ATen/CPUGeneratorImpl.h>
+
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -12,7 +14,9 @@
 #include <set>
 
 #include "tests/support/temp_dir.h"
+#include "trainer/learn/evaluate.h"
 #include "trainer/learn/experiment.h"
+#include "trainer/learn/ot_torch.h"
 #include "trainer/learn/runs_report.h"
 #include "trainer/report/plot.h"
 
@@ -196,6 +200,119 @@ TEST(Scores, RhoByCategoryAveragesEachCategorysVideos) {
   EXPECT_NEAR(s.rho_by_category.at("disliked"), -1.0, 1e-12);
   EXPECT_EQ(s.videos_by_category.at("preferred"), 2);
   EXPECT_EQ(s.videos_by_category.at("disliked"), 1);
+}
+
+// Held-out videos whose GT and learned per-frame rewards rise alike (rho 1 each), with returns
+// offset per video: GT returns in the order a < b < c < d, learned b < a < c < d.
+TEST(Scores, KendallTauAndTripletAccuracyOfTheReturns) {
+  learn::DatasetFeatures f;
+  std::map<std::string, std::vector<double>> gt;
+  std::map<std::string, double> learned_offset = {{"a", 1}, {"b", 0}, {"c", 2}, {"d", 3}};
+  std::vector<std::string> ids;
+  double gt_offset = 0;
+  for (const auto& [id, offset] : learned_offset) {
+    data::EpisodeEntry e;
+    e.id = id;
+    e.length = 4;
+    e.split = "heldout";
+    f.manifest.episodes.push_back(e);
+    f.episodes.push_back({id, torch::zeros({4, 1})});
+    gt[id] = {gt_offset, gt_offset + 1, gt_offset + 2, gt_offset + 3};
+    gt_offset += 10;
+    ids.push_back(id);
+  }
+  const learn::RewardFn reward = [&](const std::string& id, const torch::Tensor&) -> std::vector<double> {
+    const double c = learned_offset.at(id);
+    return {c, c + 0.25, c + 0.5, c + 0.75};
+  };
+  auto triplet = [](std::string anchor, std::string closer, std::string farther) {
+    prefs::Triplet t;
+    t.anchor = std::move(anchor);
+    t.closer = std::move(closer);
+    t.farther = std::move(farther);
+    return t;
+  };
+  // d over c: right (3 > 2); b over a: wrong (0 < 1); one naming a video not scored is left out.
+  const learn::MethodScore s = learn::score_method(
+      "m", reward, f, ids, gt, {triplet("a", "d", "c"), triplet("d", "b", "a"), triplet("a", "zz", "b")});
+  EXPECT_NEAR(s.rho_mean, 1.0, 1e-12);
+  EXPECT_EQ(s.videos, 4);
+  EXPECT_NEAR(s.kendall_tau, 4.0 / 6.0, 1e-12);  // 5 concordant pairs, 1 discordant (a, b)
+  EXPECT_NEAR(s.triplet_accuracy, 0.5, 1e-12);
+  EXPECT_TRUE(std::isnan(learn::score_method("m", reward, f, ids, gt, {}).triplet_accuracy));
+}
+
+TEST(Ceilings, OracleEmbeddingMapsTheRewardRangeOntoAHalfCircle) {
+  const torch::Tensor e = learn::oracle_embedding({0, 5, 10, -3, 12}, 0, 10);
+  ASSERT_EQ(e.sizes(), (std::vector<long>{5, 2}));
+  const auto at = [&](long t, long k) { return e[t][k].item<double>(); };
+  EXPECT_NEAR(at(0, 0), 1, 1e-6);   // the lowest reward at angle 0
+  EXPECT_NEAR(at(1, 0), 0, 1e-6);   // the middle at pi / 2
+  EXPECT_NEAR(at(1, 1), 1, 1e-6);
+  EXPECT_NEAR(at(2, 0), -1, 1e-6);  // the highest at pi: cosine -1 against the lowest
+  EXPECT_NEAR(at(3, 0), 1, 1e-6);   // outside the range: clamped to its ends
+  EXPECT_NEAR(at(4, 0), -1, 1e-6);
+  // Unit vectors whose cosine falls with the reward difference.
+  const torch::Tensor g = learn::oracle_embedding({0, 2, 4, 6, 8, 10}, 0, 10);
+  for (long t = 0; t < 6; ++t) EXPECT_NEAR(g[t].norm().item<double>(), 1, 1e-6);
+  for (long t = 1; t < 5; ++t)
+    EXPECT_GT(g[0].dot(g[t]).item<double>(), g[0].dot(g[t + 1]).item<double>()) << t;
+  // An empty range (lo = hi) gives angles from a span of 1, not a division by zero.
+  EXPECT_TRUE(torch::isfinite(learn::oracle_embedding({3, 3.5}, 3, 3)).all().item<bool>());
+}
+
+TEST(Ceilings, LinearProbeRecoversALinearRewardOnNewEpisodes) {
+  auto gen = at::make_generator<at::CPUGeneratorImpl>(7);  // a local generator for the features
+  learn::DatasetFeatures f;
+  std::map<std::string, std::vector<double>> gt;
+  std::vector<std::string> train;
+  const auto truth = [](const torch::Tensor& x) {
+    const torch::Tensor r = 2 * x.select(1, 0) - x.select(1, 1) + 0.5;
+    return std::vector<double>(r.data_ptr<double>(), r.data_ptr<double>() + r.numel());
+  };
+  for (int k = 0; k < 6; ++k) {
+    const std::string id = "ep-" + std::to_string(k);
+    const torch::Tensor x = torch::randn({20, 3}, gen, torch::kFloat64);
+    f.episodes.push_back({id, x.to(torch::kFloat32)});
+    data::EpisodeEntry e;
+    e.id = id;
+    e.length = 20;
+    f.manifest.episodes.push_back(e);
+    gt[id] = truth(x.to(torch::kFloat32).to(torch::kFloat64));
+    if (k < 5) train.push_back(id);
+  }
+  const learn::RewardFn probe = learn::fit_linear_probe(f, train, gt, 1e-9);
+  const std::vector<double> got = probe("ep-5", f.at("ep-5").features), want = gt.at("ep-5");
+  ASSERT_EQ(got.size(), want.size());
+  for (std::size_t t = 0; t < got.size(); ++t) EXPECT_NEAR(got[t], want[t], 1e-6) << t;
+  // A heavy ridge shrinks the slopes towards the training mean.
+  const std::vector<double> shrunk = learn::fit_linear_probe(f, train, gt, 1e6)("ep-5", f.at("ep-5").features);
+  double spread_want = 0, spread_shrunk = 0;
+  for (std::size_t t = 0; t < got.size(); ++t) {
+    spread_want += std::abs(want[t] - want[0]);
+    spread_shrunk += std::abs(shrunk[t] - shrunk[0]);
+  }
+  EXPECT_LT(spread_shrunk, 0.01 * spread_want);
+}
+
+TEST(OtReward, TakenAgainstTheDemoOfSmallestTotalCost) {
+  const torch::Tensor video = torch::tensor({{1.0f, 0.0f}, {0.7f, 0.7f}, {0.0f, 1.0f}});
+  const torch::Tensor far = torch::tensor({{-1.0f, 0.1f}, {-0.5f, -0.8f}, {0.2f, -1.0f}, {-0.9f, -0.3f}});
+  learn::TorchOtParams ot;
+  ot.epsilon = 1.0;
+  int index = -1;
+  std::vector<double> costs;
+  const torch::Tensor r = learn::ot_reward_embedded(video, {far, video, far}, ot, &index, &costs);
+  EXPECT_EQ(index, 1);
+  ASSERT_EQ(costs.size(), 3u);
+  EXPECT_LT(costs[1], costs[0]);
+  EXPECT_DOUBLE_EQ(costs[0], costs[2]);
+  // r_t = -n sum_t' C_tt' P*_tt' against that demo, so the frames' rewards sum to -n <C, P*>.
+  ASSERT_EQ(r.numel(), 3);
+  EXPECT_NEAR(r.sum().item<double>(), -3 * costs[1], 1e-5);
+  const learn::TorchOtResult direct = learn::entropic_ot(video.unsqueeze(0), video.unsqueeze(0), ot);
+  EXPECT_TRUE(torch::allclose(r, learn::ot_row_reward(direct)[0], 1e-6, 1e-7));
+  EXPECT_THROW(learn::ot_reward_embedded(video, {}, ot), std::invalid_argument);
 }
 
 // The report.md that write_experiment_report put into `dir`.
