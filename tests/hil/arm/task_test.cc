@@ -82,6 +82,19 @@ TEST(ArmTask, StartStatesFollowThePaperLayoutWithSeededJitter) {
     EXPECT_LE(std::abs(green[1]), 0.12);
     EXPECT_NEAR(red[2], WorldSpec::kTableTopZ + 0.03, 0.001);
   }
+  // Clutter (docs/arm-world.md "Scene and numbers"): the two targets, then the four cubes, each
+  // within 0.02 of its place, resting on the table.
+  const double clutter_xy[6][2] = {{0.66, -0.05}, {0.55, 0.06}, {0.48, -0.26}, {0.48, 0.28}, {0.74, -0.29}, {0.74, 0.27}};
+  for (std::uint64_t seed = 0; seed < 50; ++seed) {
+    Rng rng(seed);
+    const InitialState init = initial_state(Task::kClutter, Robot::kPanda, rng);
+    ASSERT_EQ(init.objects_W.size(), 6u);
+    for (int i = 0; i < 6; ++i) {
+      EXPECT_LE(std::abs(init.objects_W[i][0] - clutter_xy[i][0]), 0.02 + 1e-12) << "object " << i;
+      EXPECT_LE(std::abs(init.objects_W[i][1] - clutter_xy[i][1]), 0.02 + 1e-12) << "object " << i;
+      EXPECT_NEAR(init.objects_W[i][2], 0.37 + object_size(Task::kClutter, i)[2] / 2, 0.001) << "object " << i;
+    }
+  }
   Rng a(5), b(5), c(6);
   EXPECT_EQ(initial_state(Task::kClutter, Robot::kIiwa, a).objects_W,
             initial_state(Task::kClutter, Robot::kIiwa, b).objects_W);

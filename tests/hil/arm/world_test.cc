@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <mujoco/mujoco.h>
+
 #include <algorithm>
 #include <cmath>
 
@@ -67,6 +69,50 @@ TEST_P(ArmWorldTest, SceneHasTheRobotAtItsBaseAndTheCamera) {
   EXPECT_NEAR(world.snapshot().tool_W[0], tool[0], 1e-3);
   // The arm reaches towards -x: the tool is between the base and the table's far edge.
   EXPECT_LT(tool[0], base[0]);
+}
+
+// The compiled scene against the numbers of ARCHITECTURE.md §4 and docs/arm-world.md, written
+// out here rather than taken from WorldSpec: table, goal strip and camera.
+TEST_P(ArmWorldTest, CompiledSceneHasTheTableStripAndCameraOfTheDesign) {
+  for (const Task task : {Task::kGroup, Task::kClutter}) {
+    const mjModel* m = scene_model(task, GetParam());
+    ASSERT_NE(m, nullptr);
+    const int table = mj_name2id(m, mjOBJ_GEOM, "table"), strip = mj_name2id(m, mjOBJ_GEOM, "goal_strip");
+    ASSERT_GE(table, 0);
+    ASSERT_GE(strip, 0);
+    ASSERT_EQ(m->geom_bodyid[table], 0);  // both in the world body: geom_pos is in the world frame
+    ASSERT_EQ(m->geom_bodyid[strip], 0);
+    const mjtNum* ts = m->geom_size + 3 * table;
+    const mjtNum* tp = m->geom_pos + 3 * table;
+    EXPECT_NEAR(2 * ts[0], 0.6, 1e-9);  // 0.6 x 1.5 m top centred at (0.5, 0)
+    EXPECT_NEAR(2 * ts[1], 1.5, 1e-9);
+    EXPECT_NEAR(tp[0], 0.5, 1e-9);
+    EXPECT_NEAR(tp[1], 0.0, 1e-9);
+    EXPECT_NEAR(tp[2] + ts[2], 0.37, 1e-9);  // top surface at z = 0.37
+    const mjtNum* ss = m->geom_size + 3 * strip;
+    const mjtNum* sp = m->geom_pos + 3 * strip;
+    EXPECT_NEAR(sp[0] - ss[0], 0.2, 1e-9);  // the strip spans x in [0.2, 0.4], the table's width
+    EXPECT_NEAR(sp[0] + ss[0], 0.4, 1e-9);
+    EXPECT_NEAR(2 * ss[1], 1.5, 1e-9);
+    EXPECT_NEAR(sp[2] - ss[2], 0.37, 1e-9);  // lying on the table top
+    EXPECT_EQ(m->geom_contype[strip], 0);    // visual only
+    EXPECT_EQ(m->geom_conaffinity[strip], 0);
+
+    const int cam = mj_name2id(m, mjOBJ_CAMERA, "third_person");
+    ASSERT_GE(cam, 0);
+    EXPECT_NEAR(m->cam_pos[3 * cam + 0], 0.35, 1e-6);
+    EXPECT_NEAR(m->cam_pos[3 * cam + 1], 0.0, 1e-6);
+    EXPECT_NEAR(m->cam_pos[3 * cam + 2], 1.1, 1e-6);
+    EXPECT_NEAR(m->cam_fovy[cam], 57.0, 1e-9);
+    // A MuJoCo camera looks along its frame's -z; image right is its +x.
+    mjtNum r[9];
+    mju_quat2Mat(r, m->cam_quat + 4 * cam);
+    const double n = std::sqrt(0.8 * 0.8 + 1.5 * 1.5);
+    EXPECT_NEAR(-r[2], 0.8 / n, 1e-3);  // column z of the rotation, negated: the view direction
+    EXPECT_NEAR(-r[5], 0.0, 1e-3);
+    EXPECT_NEAR(-r[8], -1.5 / n, 1e-3);
+    EXPECT_NEAR(r[3], -1.0, 1e-3);      // column x (row-major r): image right = world -y
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Robots, ArmWorldTest, ::testing::Values(Robot::kPanda, Robot::kIiwa),
