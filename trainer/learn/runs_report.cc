@@ -129,8 +129,16 @@ RunReport read_run_report(const fs::path& run) {
   return r;
 }
 
-void write_runs_report(const std::vector<RunReport>& runs, const fs::path& out) {
-  if (runs.empty()) throw std::invalid_argument("rapl report: no run given");
+void write_runs_report(const std::vector<RunReport>& given, const fs::path& out) {
+  if (given.empty()) throw std::invalid_argument("rapl report: no run given");
+  // Runs of the same folder name (e.g. one row scored with two backbones, out/a/franka-group and
+  // out/b/franka-group) are told apart by their parent folder's name.
+  std::vector<RunReport> runs = given;
+  std::map<std::string, int> uses;
+  for (const auto& run : runs) ++uses[run.name];
+  for (auto& run : runs)
+    if (uses[run.name] > 1)
+      run.name = fs::absolute(run.source).parent_path().parent_path().filename().string() + "/" + run.name;
   std::map<std::string, fs::path> names;
   for (const auto& run : runs) {
     const auto [it, fresh] = names.emplace(run.name, run.source);

@@ -31,8 +31,10 @@ RunReport read_run_report(const std::filesystem::path& run);
 std::map<std::string, const ExperimentRow*> largest_rows(const RunReport& run);
 
 /// Writes report.md, report.json, rho-by-run.png and data-efficiency-<run>.png (for each run
-/// with two or more triplet counts) into a new folder, atomically.
-/// @throws std::invalid_argument for no run or two runs of the same name; std::runtime_error
+/// with two or more triplet counts) into a new folder, atomically. Runs whose folders have the
+/// same name are named "<parent>/<name>" instead.
+/// @throws std::invalid_argument for no run or two runs that still share a name (one run given
+/// twice); std::runtime_error
 /// when `out` exists (nothing is written) or gnuplot fails.
 void write_runs_report(const std::vector<RunReport>& runs, const std::filesystem::path& out);
 

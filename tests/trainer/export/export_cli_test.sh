@@ -220,7 +220,7 @@ grep -Eq '^\| report \| `[^`]+` \| `[^`]+` \| [0-9]+ \| 1 \| -?[0-9.]+ \+- [0-9.
 expect_fail "report into an existing folder" "combined: already exists; nothing was written" \
   "$RAPL" report "$WORK/report" --out "$WORK/combined"
 expect_fail "report of a folder without report.json" "report.json: cannot open" "$RAPL" report "$D" --out "$WORK/no-combined"
-expect_fail "report of the same run twice" "two runs are named report" \
+expect_fail "report of the same run twice" "two runs are named [^:]*/report: " \
   "$RAPL" report "$WORK/report" "$WORK/report/report.json" --out "$WORK/no-combined"
 [ ! -e "$WORK/no-combined" ] && pass "refused reports wrote nothing" || fail "a refused report wrote $WORK/no-combined"
 # Each RAPL row carries its kept epoch's validation loss and accuracies (2 of the 10 triplets

@@ -513,6 +513,18 @@ TEST(RunsReport, SummaryTablePerRunTablesAndFigures) {
   EXPECT_EQ(j["runs"][0]["rows"].size(), a.rows.size());
   EXPECT_DOUBLE_EQ(j["runs"][0]["rows"][5]["validation_loss"].get<double>(), 0.7514);
 
+  // Two runs of the same folder name are told apart by their parent folders.
+  fs::create_directories(dir / "x");
+  fs::create_directories(dir / "y");
+  learn::write_experiment_report(a, o, dir / "x" / "row");
+  learn::write_experiment_report(b, o, dir / "y" / "row");
+  learn::write_runs_report({learn::read_run_report(dir / "x" / "row"), learn::read_run_report(dir / "y" / "row")},
+                           dir / "same-names");
+  const std::string same = read_report_md(dir / "same-names");
+  EXPECT_NE(same.find("| x/row | "), std::string::npos) << same;
+  EXPECT_NE(same.find("| y/row | "), std::string::npos) << same;
+  EXPECT_TRUE(fs::exists(dir / "same-names" / "data-efficiency-x_row.png"));
+
   // The same run twice, and an existing folder, are refused; nothing is written or changed.
   EXPECT_THROW(learn::write_runs_report({learn::read_run_report(dir / "a-run"), learn::read_run_report(dir / "a-run")},
                                         dir / "twice"), std::invalid_argument);
