@@ -63,4 +63,31 @@ std::vector<bool> spread_heldout(const std::vector<double>& returns, std::size_t
   return heldout;
 }
 
+ReturnSpread return_spread(const std::vector<double>& returns, int bins) {
+  if (returns.empty()) throw std::invalid_argument("return_spread: no returns");
+  if (bins < 1) throw std::invalid_argument("return_spread: bins must be >= 1");
+  for (double r : returns)
+    if (!std::isfinite(r)) throw std::invalid_argument("return_spread: a return is not finite");
+  std::vector<double> sorted = returns;
+  std::sort(sorted.begin(), sorted.end());
+  ReturnSpread s;
+  s.min = sorted.front();
+  s.max = sorted.back();
+  s.counts.assign(static_cast<std::size_t>(bins), 0);
+  const double n = static_cast<double>(sorted.size()), span = s.max - s.min;
+  if (!(span > 0)) {
+    s.counts[0] = static_cast<int>(sorted.size());
+    s.largest_share = s.ks_distance = 1.0;
+    return s;
+  }
+  for (std::size_t i = 0; i < sorted.size(); ++i) {
+    const double u = (sorted[i] - s.min) / span;
+    ++s.counts[static_cast<std::size_t>(std::min(bins - 1, static_cast<int>(u * bins)))];
+    const double below = static_cast<double>(i) / n, upto = static_cast<double>(i + 1) / n;
+    s.ks_distance = std::max({s.ks_distance, std::abs(upto - u), std::abs(u - below)});
+  }
+  s.largest_share = *std::max_element(s.counts.begin(), s.counts.end()) / n;
+  return s;
+}
+
 }  // namespace rapl::sim

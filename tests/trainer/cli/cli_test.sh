@@ -13,6 +13,9 @@ source "$(dirname "$0")/../../support/checks.sh"
 D=$WORK/avoid
 expect_ok "record" "$RAPL" sim record --task avoid --embodiment medium-stick --episodes 8 --heldout 2 --length 16 --seed 4 --out "$D"
 expect_ok "data check" "$RAPL" data check "$D"
+spread=$("$RAPL" data check "$D" | tail -n 1)
+[[ "$spread" =~ "GT returns "[-0-9.e+]+" to "[-0-9.e+]+", 10 equal bins ["([0-9]+" "){9}[0-9]+"], largest bin "[0-9]+"% (uniform 10%), KS distance to uniform "[0-9.]+ ]] \
+  && pass "data check prints how the GT returns spread" || fail "data check's spread line: $spread"
 # The videos are FFV1 that ffmpeg itself reads, with every frame.
 if command -v ffprobe >/dev/null; then
   probe=$(ffprobe -v error -count_frames -select_streams v:0 \

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 
 #include "shared/random/rng.h"
 
@@ -52,6 +53,31 @@ TEST(SpreadHeldout, CoversTheReturnRanking) {
   }
   const auto none = spread_heldout(r, 0);
   EXPECT_EQ(std::count(none.begin(), none.end(), true), 0);
+}
+
+TEST(ReturnSpread, EvenReturnsFillEveryBin) {
+  std::vector<double> r;
+  for (int i = 9; i >= 0; --i) r.push_back(i);  // order does not matter
+  const ReturnSpread s = return_spread(r);
+  EXPECT_EQ(s.min, 0);
+  EXPECT_EQ(s.max, 9);
+  EXPECT_EQ(s.counts, std::vector<int>(10, 1));  // the maximum counts in the last bin
+  EXPECT_DOUBLE_EQ(s.largest_share, 0.1);
+  EXPECT_NEAR(s.ks_distance, 0.1, 1e-12);  // F_n jumps by 1/10 at each of 0, 1/9, ..., 1
+}
+
+TEST(ReturnSpread, ALumpShowsInTheLargestShareAndTheKsDistance) {
+  const ReturnSpread s = return_spread({0, 0, 0, 0, 10}, 5);
+  EXPECT_EQ(s.counts, (std::vector<int>{4, 0, 0, 0, 1}));
+  EXPECT_DOUBLE_EQ(s.largest_share, 0.8);
+  EXPECT_NEAR(s.ks_distance, 0.8, 1e-12);  // 4/5 of the returns at the bottom of the range
+  const ReturnSpread flat = return_spread({2, 2, 2});
+  EXPECT_EQ(flat.counts[0], 3);
+  EXPECT_DOUBLE_EQ(flat.largest_share, 1.0);
+  EXPECT_DOUBLE_EQ(flat.ks_distance, 1.0);
+  EXPECT_THROW(return_spread({}), std::invalid_argument);
+  EXPECT_THROW(return_spread({1, 2}, 0), std::invalid_argument);
+  EXPECT_THROW(return_spread({1, std::nan("")}), std::invalid_argument);
 }
 
 }  // namespace
