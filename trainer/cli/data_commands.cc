@@ -35,7 +35,9 @@ void add_data_commands(CLI::App& app, int* status) {
     std::printf("%s: ok: %s/%s/%s, %s set, %zu episodes (%zu held out), %zu frames, %dx%d @ %g fps\n",
                 dir->c_str(), m.world.c_str(), m.task.c_str(), m.embodiment.c_str(), m.kind.c_str(),
                 m.episodes.size(), heldout, frames, m.width, m.height, m.fps);
-    // How evenly the GT returns spread (the recorders aim for uniform; docs/cli.md).
+    // How evenly the GT returns spread: the recorders aim for uniform on mixed sets (docs/cli.md);
+    // expert sets keep the best returns only.
+    if (m.kind == "expert") return;
     std::vector<double> returns;
     for (const auto& e : m.episodes)
       if (std::isfinite(e.gt_return)) returns.push_back(e.gt_return);
@@ -43,9 +45,11 @@ void add_data_commands(CLI::App& app, int* status) {
     const sim::ReturnSpread s = sim::return_spread(returns);
     std::string counts;
     for (int c : s.counts) counts += (counts.empty() ? "" : " ") + std::to_string(c);
-    std::printf("%s: GT returns %.3g to %.3g, 10 equal bins [%s], largest bin %.0f%% (uniform 10%%), "
+    const std::string of = returns.size() == m.episodes.size() ? ""
+        : " (" + std::to_string(returns.size()) + " of " + std::to_string(m.episodes.size()) + " episodes have GT)";
+    std::printf("%s: GT returns%s %.3g to %.3g, 10 equal bins [%s], largest bin %.0f%% (uniform 10%%), "
                 "KS distance to uniform %.3f\n",
-                dir->c_str(), s.min, s.max, counts.c_str(), 100 * s.largest_share, s.ks_distance);
+                dir->c_str(), of.c_str(), s.min, s.max, counts.c_str(), 100 * s.largest_share, s.ks_distance);
   });
 }
 

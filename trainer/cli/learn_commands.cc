@@ -311,8 +311,9 @@ void add_learn_commands(CLI::App& app, int* /*status*/) {
   eval->add_option("--backbone", e->backbone, "frozen backbone file")->required();
   eval->add_option("--eval-data", e->eval_data, "score on this dataset's held-out videos (cross-embodiment)");
   eval->add_option("--eval-demos", e->eval_demos, "demos of the evaluation embodiment");
-  eval->add_option("--triplets", e->triplet_counts, "triplet counts of the sweep")->delimiter(',')->capture_default_str();
-  eval->add_option("--seeds", e->seeds, "seeds per count")->capture_default_str();
+  eval->add_option("--triplets", e->triplet_counts, "triplet counts of the sweep")
+      ->delimiter(',')->check(CLI::Range(1, 1000000))->capture_default_str();
+  eval->add_option("--seeds", e->seeds, "seeds per count")->check(CLI::Range(1, 10000))->capture_default_str();
   eval->add_option("--seed", e->seed, "base seed")->capture_default_str();
   eval->add_option("--epsilon", e->rapl.epsilon, "Sinkhorn epsilon of RAPL and the OT baselines")->capture_default_str();
   eval->add_option("--loss-epsilon", e->rapl.loss_epsilon, "epsilon of RAPL's training loss (0: --epsilon)")->capture_default_str();
@@ -380,6 +381,7 @@ void add_learn_commands(CLI::App& app, int* /*status*/) {
   report->callback([runs, runs_out] {
     std::vector<learn::RunReport> read;
     for (const auto& run : *runs) read.push_back(learn::read_run_report(run));
+    read = learn::named_runs(std::move(read));
     learn::write_runs_report(read, *runs_out);
     for (const auto& run : read) {
       std::printf("%-24s", run.name.c_str());

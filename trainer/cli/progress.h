@@ -16,8 +16,8 @@ class Progress {
   /// Prints the final line with the total time.
   void finish();
   /// Sets the number of items done and prints a line that stays: `text`, then the progress so
-  /// far, e.g. "eval  150 triplets, seed 2/10: rapl rho 0.418  (300/1500 triplets, 128s, 2.3/s,
-  /// ETA 512s)". For long work whose steps each end in a result worth keeping; on a terminal it
+  /// far, e.g. "eval  150 triplets, seed 2/10, run 2/10: rapl rho 0.418  (300/1500 triplets,
+  /// 128s, 2.3/s, ETA 512s)". For long work whose steps each end in a result worth keeping; on a terminal it
   /// replaces the bar. Silenced by RAPL_QUIET like the bar.
   void report(std::size_t done, const std::string& text);
 

@@ -11,12 +11,15 @@
 namespace rapl::io {
 namespace fs = std::filesystem;
 
-fs::path temp_sibling(const fs::path& target) {
+fs::path temp_sibling(const fs::path& given) {
   static std::atomic<unsigned> counter{0};
+  // "out/" names the folder "out": its sibling, not a file inside it.
+  const fs::path target = given.has_filename() ? given : given.parent_path();
   const fs::path parent = target.has_parent_path() ? target.parent_path() : fs::path(".");
-  const std::string name = "." + target.filename().string() + ".tmp-" +
-                           std::to_string(::getpid()) + "-" + std::to_string(counter++) +
-                           target.extension().string();
+  std::string name = ".";  // appended piecewise: GCC 12 warns (-Wrestrict) on "." + string here
+  name += target.filename().string();
+  name += ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(counter++);
+  name += target.extension().string();
   return parent / name;
 }
 

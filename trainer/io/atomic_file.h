@@ -10,7 +10,7 @@ namespace rapl::io {
 
 /// A unique temporary sibling of `target` (same folder, so the final rename is atomic):
 /// ".<name>.tmp-<pid>-<counter><extension>". The extension is kept so that writers that pick a
-/// format from it (cv::imwrite) still work.
+/// format from it (cv::imwrite) still work. A trailing slash ("out/") names the folder "out".
 std::filesystem::path temp_sibling(const std::filesystem::path& target);
 
 /// Writes `bytes` to `target` atomically (temp file, flush + fsync, rename).

@@ -412,7 +412,12 @@ void write_experiment_report(const ExperimentResult& r, const ExperimentOptions&
                                      {"demo", p.demo}, {"total_cost", p.total_cost}, {"plan", p.plan}});
     j["figure_videos"].push_back(x);
   }
-  std::ofstream(tmp / "report.json") << j.dump(2) << "\n";
+  {
+    std::ofstream js(tmp / "report.json");
+    js << j.dump(2) << "\n";
+    js.close();
+    if (!js) throw std::runtime_error(out.string() + ": cannot write report.json");
+  }
 
   // Figures first, so report.md links only what exists.
   struct Figure { std::string file, alt, caption; };
@@ -563,9 +568,7 @@ void write_experiment_report(const ExperimentResult& r, const ExperimentOptions&
   for (const auto& f : figures) md << "\n![" << f.alt << "](" << f.file << ")\n\n" << f.caption << "\n";
   md.close();
   if (!md) throw std::runtime_error(out.string() + ": cannot write report.md");
-  std::error_code ec;
-  fs::rename(tmp, out, ec);
-  if (ec) throw std::runtime_error(out.string() + ": cannot rename into place: " + ec.message());
+  io::commit_directory(tmp, out, false);
   guard.release();
 }
 

@@ -94,8 +94,8 @@ RunReport read_run_report(const fs::path& run) {
     throw std::runtime_error(file.string() + ": not JSON: " + e.what());
   }
   RunReport r;
-  r.source = file;
-  r.name = fs::absolute(file).parent_path().filename().string();
+  r.source = fs::weakly_canonical(file);
+  r.name = r.source.parent_path().filename().string();
   r.train_set = text(j, "train_set", file, "");
   r.eval_set = text(j, "eval_set", file, "");
   if (j.contains("eval_demos")) r.eval_demos = text(j, "eval_demos", file, "");
@@ -129,23 +129,40 @@ RunReport read_run_report(const fs::path& run) {
   return r;
 }
 
+std::vector<RunReport> named_runs(std::vector<RunReport> runs) {
+  std::map<fs::path, std::size_t> seen;
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    const auto [it, fresh] = seen.emplace(runs[i].source, i);
+    if (!fresh) throw std::invalid_argument("rapl report: " + runs[i].source.string() + " is given twice");
+  }
+  // Each run's name is the last `depth` components of its folder; a name two runs share takes
+  // one more parent until none does (distinct canonical sources always end up distinct).
+  std::vector<int> depth(runs.size(), 1);
+  const auto name_of = [&](std::size_t i) {
+    std::vector<std::string> parts;
+    for (const auto& part : runs[i].source.parent_path()) parts.push_back(part.string());
+    std::string name;
+    const std::size_t from = parts.size() > static_cast<std::size_t>(depth[i]) ? parts.size() - depth[i] : 0;
+    for (std::size_t k = from; k < parts.size(); ++k)
+      if (parts[k] != "/") name += (name.empty() ? "" : "/") + parts[k];
+    return name;
+  };
+  for (bool clash = true; clash;) {
+    clash = false;
+    std::map<std::string, std::vector<std::size_t>> by_name;
+    for (std::size_t i = 0; i < runs.size(); ++i) by_name[name_of(i)].push_back(i);
+    for (const auto& [name, members] : by_name)
+      if (members.size() > 1)
+        for (std::size_t i : members)
+          if (static_cast<std::size_t>(depth[i]) < 64) ++depth[i], clash = true;
+  }
+  for (std::size_t i = 0; i < runs.size(); ++i) runs[i].name = name_of(i);
+  return runs;
+}
+
 void write_runs_report(const std::vector<RunReport>& given, const fs::path& out) {
   if (given.empty()) throw std::invalid_argument("rapl report: no run given");
-  // Runs of the same folder name (e.g. one row scored with two backbones, out/a/franka-group and
-  // out/b/franka-group) are told apart by their parent folder's name.
-  std::vector<RunReport> runs = given;
-  std::map<std::string, int> uses;
-  for (const auto& run : runs) ++uses[run.name];
-  for (auto& run : runs)
-    if (uses[run.name] > 1)
-      run.name = fs::absolute(run.source).parent_path().parent_path().filename().string() + "/" + run.name;
-  std::map<std::string, fs::path> names;
-  for (const auto& run : runs) {
-    const auto [it, fresh] = names.emplace(run.name, run.source);
-    if (!fresh)
-      throw std::invalid_argument("rapl report: two runs are named " + run.name + ": " + it->second.string() + " and " +
-                                  run.source.string());
-  }
+  const std::vector<RunReport> runs = named_runs(given);
   if (fs::exists(out)) throw std::runtime_error(out.string() + ": already exists; nothing was written");
   const fs::path tmp = io::temp_sibling(out);
   io::TempGuard guard(tmp);
@@ -230,10 +247,11 @@ void write_runs_report(const std::vector<RunReport>& given, const fs::path& out)
   }
   md.close();
   if (!md) throw std::runtime_error(out.string() + ": cannot write report.md");
-  std::ofstream(tmp / "report.json") << j.dump(2) << "\n";
-  std::error_code ec;
-  fs::rename(tmp, out, ec);
-  if (ec) throw std::runtime_error(out.string() + ": cannot rename into place: " + ec.message());
+  std::ofstream js(tmp / "report.json");
+  js << j.dump(2) << "\n";
+  js.close();
+  if (!js) throw std::runtime_error(out.string() + ": cannot write report.json");
+  io::commit_directory(tmp, out, false);
   guard.release();
 }
 

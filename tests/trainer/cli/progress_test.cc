@@ -9,7 +9,8 @@
 namespace rapl::cli {
 namespace {
 
-// Under ctest stderr is not a terminal, so each line is printed plainly.
+// CaptureStderr redirects stderr to a file before the Progress reads isatty, so each line is
+// printed plainly (the terminal form, "\r\033[K" before the line, is not covered here).
 std::string reported(std::size_t done, std::size_t total, const std::string& text) {
   testing::internal::CaptureStderr();
   Progress bar("eval", total, "triplets");

@@ -130,6 +130,10 @@ PY
 expect_fail "eval with a triplet that shows a held-out episode" "p-heldout.jsonl: triplet shows held-out episode $heldout_id; held-out videos must never be used for training" \
   "$RAPL" eval -q --data "$D" --demos "$E" --prefs "$WORK/p-heldout.jsonl" --backbone "$BACKBONE" --triplets 10 --seeds 1 \
   --epochs 1 --rlhf-epochs 1 --out "$WORK/no-report"
+expect_fail "eval with a triplet count of 0" "--triplets: Value 0 not in range 1 to 1000000" \
+  "$RAPL" eval -q --data "$D" --demos "$E" --prefs "$WORK/p.jsonl" --backbone "$BACKBONE" --triplets 10,0 --out "$WORK/no-report"
+expect_fail "eval with no seeds" "--seeds: Value 0 not in range 1 to 10000" \
+  "$RAPL" eval -q --data "$D" --demos "$E" --prefs "$WORK/p.jsonl" --backbone "$BACKBONE" --seeds 0 --out "$WORK/no-report"
 expect_fail "eval with a negative validation fraction" "validation fraction must be in \[0, 1\), not -0.2" \
   "$RAPL" eval -q --data "$D" --demos "$E" --prefs "$WORK/p.jsonl" --backbone "$BACKBONE" --val -0.2 \
   --triplets 10 --seeds 1 --out "$WORK/no-report"
@@ -220,7 +224,7 @@ grep -Eq '^\| report \| `[^`]+` \| `[^`]+` \| [0-9]+ \| 1 \| -?[0-9.]+ \+- [0-9.
 expect_fail "report into an existing folder" "combined: already exists; nothing was written" \
   "$RAPL" report "$WORK/report" --out "$WORK/combined"
 expect_fail "report of a folder without report.json" "report.json: cannot open" "$RAPL" report "$D" --out "$WORK/no-combined"
-expect_fail "report of the same run twice" "two runs are named [^:]*/report: " \
+expect_fail "report of the same run twice" "rapl report: .*/report/report.json is given twice" \
   "$RAPL" report "$WORK/report" "$WORK/report/report.json" --out "$WORK/no-combined"
 [ ! -e "$WORK/no-combined" ] && pass "refused reports wrote nothing" || fail "a refused report wrote $WORK/no-combined"
 # Each RAPL row carries its kept epoch's validation loss and accuracies (2 of the 10 triplets

@@ -500,7 +500,7 @@ TEST(RunsReport, SummaryTablePerRunTablesAndFigures) {
   EXPECT_NE(md.find("## a-run"), std::string::npos);
   EXPECT_NE(md.find("| rapl | 25 | 0.450 +- 0.050 | 0.000 | 0.000 | 0.7514 / 0.800 / 0.900 |"), std::string::npos) << md;
   EXPECT_NE(md.find("(data-efficiency-a-run.png)"), std::string::npos) << md;
-  EXPECT_EQ(md.find("data-efficiency-b_run.png"), std::string::npos) << md;
+  EXPECT_EQ(md.find("data-efficiency-b_run.png"), std::string::npos) << md;  // b has no sweep
   expect_png(out / "data-efficiency-a-run.png", 900, 500);
   ASSERT_TRUE(fs::exists(out / "rho-by-run.png"));
   const cv::Mat bars = cv::imread((out / "rho-by-run.png").string(), cv::IMREAD_COLOR);
@@ -523,12 +523,30 @@ TEST(RunsReport, SummaryTablePerRunTablesAndFigures) {
   const std::string same = read_report_md(dir / "same-names");
   EXPECT_NE(same.find("| x/row | "), std::string::npos) << same;
   EXPECT_NE(same.find("| y/row | "), std::string::npos) << same;
-  EXPECT_TRUE(fs::exists(dir / "same-names" / "data-efficiency-x_row.png"));
+  EXPECT_TRUE(fs::exists(dir / "same-names" / "data-efficiency-x_row.png"));  // '/' is not a file name's
+  // A clash one parent up too takes one more: p/x/row and q/x/row.
+  for (const char* p : {"p", "q"}) {
+    fs::create_directories(dir / p / "x");
+    learn::write_experiment_report(a, o, dir / p / "x" / "row");
+  }
+  const auto deeper = learn::named_runs({learn::read_run_report(dir / "p" / "x" / "row"),
+                                         learn::read_run_report(dir / "q" / "x" / "row"),
+                                         learn::read_run_report(dir / "a-run")});
+  EXPECT_EQ(deeper[0].name, "p/x/row");
+  EXPECT_EQ(deeper[1].name, "q/x/row");
+  EXPECT_EQ(deeper[2].name, "a-run");
 
-  // The same run twice, and an existing folder, are refused; nothing is written or changed.
+  // The same run twice (however its path is spelt), and an existing folder, are refused;
+  // nothing is written or changed.
   EXPECT_THROW(learn::write_runs_report({learn::read_run_report(dir / "a-run"), learn::read_run_report(dir / "a-run")},
                                         dir / "twice"), std::invalid_argument);
+  EXPECT_THROW(learn::write_runs_report({learn::read_run_report(dir / "a-run" / "report.json"),
+                                         learn::read_run_report(dir / "a-run" / ".." / "a-run")},
+                                        dir / "twice"), std::invalid_argument);
   EXPECT_FALSE(fs::exists(dir / "twice"));
+  // "out/" names the folder out, written beside the others.
+  learn::write_runs_report({learn::read_run_report(dir / "a-run")}, (dir / "slash").string() + "/");
+  EXPECT_TRUE(fs::exists(dir / "slash" / "report.md"));
   EXPECT_THROW(learn::write_runs_report({}, dir / "none"), std::invalid_argument);
   const auto before = fs::last_write_time(out / "report.md");
   EXPECT_THROW(learn::write_runs_report({learn::read_run_report(dir / "b run")}, out), std::runtime_error);
