@@ -32,10 +32,11 @@ int record_2d(const RecordOptions& o) {
   // Fails here, before any work, when the output folder holds something.
   data::DatasetWriter writer(o.out, header, o.overwrite);
 
-  const auto kept = simulate_and_choose<Episode>(o, [&](Rng& rng) {
+  const auto simulate = [&](Rng& rng) {
     return simulate_episode(task, embodiment, sample_behaviour(task, rng, o.expert), o.length);
-  });
-  return write_chosen(o, kept, writer, [&](const Snapshot& s) { return render(s, o.image_size); });
+  };
+  const KeptCandidates kept = simulate_and_choose(o, simulate);
+  return write_chosen(o, kept, writer, simulate, [&](const Snapshot& s) { return render(s, o.image_size); });
 }
 
 }  // namespace

@@ -33,11 +33,12 @@ int record_arm(const RecordOptions& o) {
   // Fails here, before any work, when the output folder holds something.
   data::DatasetWriter writer(o.out, header, o.overwrite);
 
-  const auto kept = simulate_and_choose<Episode>(o, [&](Rng& rng) {
+  const auto simulate = [&](Rng& rng) {
     return simulate_episode(task, robot, sample_behaviour(task, rng, o.expert), o.length);
-  });
+  };
+  const KeptCandidates kept = simulate_and_choose(o, simulate);
   Renderer renderer(task, robot);
-  return write_chosen(o, kept, writer, [&](const Snapshot& s) { return renderer.render(s, o.image_size); });
+  return write_chosen(o, kept, writer, simulate, [&](const Snapshot& s) { return renderer.render(s, o.image_size); });
 }
 
 }  // namespace rapl::sim
