@@ -8,3 +8,5 @@ target_link_libraries(rapl PRIVATE
   nlohmann_json::nlohmann_json
   CLI11::CLI11)
 set_target_properties(rapl PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/bin")
+# The default --backbone of features, train rapl and eval: the file shipped in this source tree.
+target_compile_definitions(rapl PRIVATE RAPL_SHIPPED_BACKBONE="${PROJECT_SOURCE_DIR}/trainer/models/small-resnet.pt")

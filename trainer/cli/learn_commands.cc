@@ -31,6 +31,10 @@ std::string fmt_weight(double w) {
 // RAPL's head trains on many small tensors, where libtorch's second intra-op thread costs more
 // than it gives (docs/benchmarks.md: 150 avoid triplets, 53.9 s on one thread, 71.1 s on two).
 constexpr const char* kThreadsHelp = "intra-op threads (1 is fastest here; results are deterministic per thread count)";
+// The backbone shipped with the repo (docs/reward-learning.md, "Backbones"), the default of the
+// commands that read one; its absolute path in the source tree this binary was built from.
+constexpr const char* kShippedBackbone = RAPL_SHIPPED_BACKBONE;
+constexpr const char* kBackboneHelp = "frozen backbone file (default: the shipped small-resnet.pt)";
 constexpr const char* kValHelp =
     "fraction of the triplets held back for validation (best-epoch selection), in [0, 1); at least one is held back";
 constexpr const char* kFrameStrideHelp =
@@ -152,7 +156,8 @@ void add_learn_commands(CLI::App& app, int* /*status*/) {
   auto backbone_file = std::make_shared<fs::path>();
   CLI::App* features = app.add_subcommand("features", "compute (and cache) backbone features of datasets");
   features->add_option("--data", *data, "dataset folders (repeat --data)")->required();
-  features->add_option("--backbone", *backbone_file, "backbone file (rapl pretrain output)")->required();
+  *backbone_file = kShippedBackbone;
+  features->add_option("--backbone", *backbone_file, kBackboneHelp);
   auto maps = std::make_shared<bool>(false);
   features->add_flag("--last-stage", *maps,
                      "cache the last stage's input maps instead (what --last-stage training and eval read)");
@@ -182,7 +187,8 @@ void add_learn_commands(CLI::App& app, int* /*status*/) {
   CLI::App* rapl_cmd = train->add_subcommand("rapl", "RAPL: align the embedding with ranked triplets");
   rapl_cmd->add_option("--data", t->data, "dataset the preferences refer to")->required();
   rapl_cmd->add_option("--prefs", t->prefs, "preference JSONL")->required();
-  rapl_cmd->add_option("--backbone", t->backbone, "frozen backbone file")->required();
+  t->backbone = kShippedBackbone;
+  rapl_cmd->add_option("--backbone", t->backbone, kBackboneHelp);
   rapl_cmd->add_option("--out", t->out, "model file to write (must not exist)")->required();
   rapl_cmd->add_option("--dim", t->options.embedding_dim, "embedding dimension")->capture_default_str();
   rapl_cmd->add_option("--epsilon", t->options.epsilon, "Sinkhorn entropic regularisation")->capture_default_str();
@@ -308,7 +314,8 @@ void add_learn_commands(CLI::App& app, int* /*status*/) {
   eval->add_option("--data", e->data, "training dataset (the preferences refer to it)")->required();
   eval->add_option("--demos", e->demos, "expert demonstrations for the OT reward")->required();
   eval->add_option("--prefs", e->prefs, "preference JSONL (training episodes only)")->required();
-  eval->add_option("--backbone", e->backbone, "frozen backbone file")->required();
+  e->backbone = kShippedBackbone;
+  eval->add_option("--backbone", e->backbone, kBackboneHelp);
   eval->add_option("--eval-data", e->eval_data, "score on this dataset's held-out videos (cross-embodiment)");
   eval->add_option("--eval-demos", e->eval_demos, "demos of the evaluation embodiment");
   eval->add_option("--triplets", e->triplet_counts, "triplet counts of the sweep")

@@ -32,6 +32,11 @@ expect_fail "the default loss without demos" "demo-anchored term \(--demo-weight
 expect_fail "demo weight without demos" "--demo-weight 2.5\) needs --demos" \
   "$RAPL" train rapl -q --data "$D" --prefs "$WORK/p.jsonl" --backbone "$BACKBONE" --demo-weight 2.5 --out "$WORK/no.pt"
 [ ! -e "$WORK/no.pt" ] && pass "refused training wrote no model" || fail "refused training wrote $WORK/no.pt"
+# Without --backbone, training uses the shipped file (this test's $BACKBONE): the same model.
+expect_ok "train on the shipped backbone by default" "$RAPL" train rapl -q --data "$D" --prefs "$WORK/p.jsonl" \
+  --epochs 3 --demos "$E" --out "$WORK/default-backbone.pt"
+cmp -s "$M" "$WORK/default-backbone.pt" && pass "the default backbone is the shipped one" \
+  || fail "training without --backbone gave another model than with $BACKBONE"
 cp "$M" "$WORK/model-before.pt"
 expect_fail "train onto an existing model" "$(basename "$M"): already exists; nothing was written" \
   "$RAPL" train rapl -q --data "$D" --prefs "$WORK/p.jsonl" --backbone "$BACKBONE" --demos "$E" --epochs 1 --out "$M"
