@@ -412,12 +412,7 @@ void write_experiment_report(const ExperimentResult& r, const ExperimentOptions&
                                      {"demo", p.demo}, {"total_cost", p.total_cost}, {"plan", p.plan}});
     j["figure_videos"].push_back(x);
   }
-  {
-    std::ofstream js(tmp / "report.json");
-    js << j.dump(2) << "\n";
-    js.close();
-    if (!js) throw std::runtime_error(out.string() + ": cannot write report.json");
-  }
+  io::write_file_atomic(tmp / "report.json", j.dump(2) + "\n");
 
   // Figures first, so report.md links only what exists.
   struct Figure { std::string file, alt, caption; };

@@ -20,12 +20,16 @@ using nlohmann::json;
 
 namespace {
 
-// The summary's columns and figure's bars, in this order; a method no run has is left out.
-const std::vector<std::string> kMethods = {"rapl",          "rapl-last-stage", "rlhf",
-                                           "pretrained-ot", "tcc",             "ceiling:oracle-embedding-ot",
-                                           "ceiling:linear-probe"};
-// The summary figure's bar labels, one per kMethods entry.
-const std::vector<std::string> kShortNames = {"rapl", "variant", "rlhf", "ot", "tcc", "oracle", "probe"};
+// The summary's columns and figure's bars, in this order, with the figure's bar label; a method
+// no run has is left out.
+struct Column {
+  const char* method;
+  const char* short_name;
+};
+const Column kColumns[] = {{"rapl", "rapl"},         {"rapl-last-stage", "variant"},
+                           {"rlhf", "rlhf"},         {"pretrained-ot", "ot"},
+                           {"tcc", "tcc"},           {"ceiling:oracle-embedding-ot", "oracle"},
+                           {"ceiling:linear-probe", "probe"}};
 
 [[noreturn]] void bad(const fs::path& file, const std::string& where, const std::string& what) {
   throw std::runtime_error(file.string() + ": " + where + what);
@@ -168,27 +172,24 @@ void write_runs_report(const std::vector<RunReport>& given, const fs::path& out)
   io::TempGuard guard(tmp);
   fs::create_directories(tmp);
 
-  std::vector<std::string> methods, short_names;  // those some run has, in kMethods' order
-  for (std::size_t k = 0; k < kMethods.size(); ++k)
-    if (std::any_of(runs.begin(), runs.end(), [&](const RunReport& run) {
-          return std::any_of(run.rows.begin(), run.rows.end(), [&](const ExperimentRow& row) { return row.method == kMethods[k]; });
-        })) {
-      methods.push_back(kMethods[k]);
-      short_names.push_back(kShortNames[k]);
-    }
+  std::vector<std::map<std::string, const ExperimentRow*>> largest;  // per run
+  for (const auto& run : runs) largest.push_back(largest_rows(run));
+  std::vector<Column> columns;  // those some run has, in kColumns' order
+  for (const Column& c : kColumns)
+    if (std::any_of(largest.begin(), largest.end(), [&](const auto& rows) { return rows.count(c.method) > 0; }))
+      columns.push_back(c);
 
   // The summary figure: per run an empty slot labelled with its name, then each method at its
   // largest count under a short name (the colours are the methods' in every figure).
   std::vector<report::Bar> bars;
-  for (const auto& run : runs) {
-    bars.push_back({"[" + run.name + "]", std::numeric_limits<double>::quiet_NaN(), 0, ""});
-    const auto largest = largest_rows(run);
-    for (std::size_t k = 0; k < methods.size(); ++k) {
-      const auto it = largest.find(methods[k]);
-      if (it == largest.end()) continue;
+  for (std::size_t r = 0; r < runs.size(); ++r) {
+    bars.push_back({"[" + runs[r].name + "]", std::numeric_limits<double>::quiet_NaN(), 0, ""});
+    for (const Column& c : columns) {
+      const auto it = largest[r].find(c.method);
+      if (it == largest[r].end()) continue;
       const ExperimentRow& row = *it->second;
-      bars.push_back({method_label(short_names[k], row.triplets), row.rho_mean,
-                      std::isfinite(row.rho_std) ? row.rho_std : 0.0, method_color(methods[k])});
+      bars.push_back({method_label(c.short_name, row.triplets), row.rho_mean,
+                      std::isfinite(row.rho_std) ? row.rho_std : 0.0, method_color(c.method)});
     }
   }
   const int width = std::max(900, 34 * static_cast<int>(bars.size()) + 200);
@@ -202,17 +203,17 @@ void write_runs_report(const std::vector<RunReport>& given, const fs::path& out)
         "seeds. The summary gives each method at its largest triplet count (in brackets); rows `ceiling:*` use "
         "ground truth and are not methods.\n\n"
      << "| run | trained on | scored on | held-out videos | seeds |";
-  for (const auto& m : methods) md << " " << m << " |";
+  for (const Column& c : columns) md << " " << c.method << " |";
   md << "\n| --- | --- | --- | --- | --- |";
-  for (std::size_t i = 0; i < methods.size(); ++i) md << " --- |";
+  for (std::size_t i = 0; i < columns.size(); ++i) md << " --- |";
   md << "\n";
-  for (const auto& run : runs) {
-    const auto largest = largest_rows(run);
+  for (std::size_t r = 0; r < runs.size(); ++r) {
+    const RunReport& run = runs[r];
     md << "| " << run.name << " | `" << run.train_set << "` | `" << run.eval_set << "` | " << run.heldout_videos
        << " | " << run.seeds << " |";
-    for (const auto& m : methods) {
-      const auto it = largest.find(m);
-      md << " " << cell(it == largest.end() ? nullptr : it->second) << " |";
+    for (const Column& c : columns) {
+      const auto it = largest[r].find(c.method);
+      md << " " << cell(it == largest[r].end() ? nullptr : it->second) << " |";
     }
     md << "\n";
   }
@@ -247,10 +248,7 @@ void write_runs_report(const std::vector<RunReport>& given, const fs::path& out)
   }
   md.close();
   if (!md) throw std::runtime_error(out.string() + ": cannot write report.md");
-  std::ofstream js(tmp / "report.json");
-  js << j.dump(2) << "\n";
-  js.close();
-  if (!js) throw std::runtime_error(out.string() + ": cannot write report.json");
+  io::write_file_atomic(tmp / "report.json", j.dump(2) + "\n");
   io::commit_directory(tmp, out, false);
   guard.release();
 }
